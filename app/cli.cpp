@@ -22,7 +22,7 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
-    {"simulate", "fly a step or sine with one controller and measure it, or replay rotor commands", true},
+    {"simulate", "fly a step, sine, waypoint or wind-hover scenario and measure it, or replay rotor commands", true},
     {"tune", "search a controller family's gains for an airframe (NLopt); default: the bundled dclipid_paper problem", true},
     {"compare", "the paper's experiments for pid, cascade and dclipid beside the paper's numbers (--tune: tuned first)", true},
     {"identify", "fit motor/ESC lag and delay from a thrust-stand or flight log (Ceres)", true},

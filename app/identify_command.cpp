@@ -1,6 +1,5 @@
 #include "app/identify_command.hpp"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,10 +9,6 @@
 #include <sstream>
 
 #include <boost/program_options.hpp>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "app/command_line.hpp"
 #include "app/cli.hpp"
@@ -22,9 +17,8 @@
 #include "app/motor_log.hpp"
 #include "app/number_text.hpp"
 #include "app/output_file.hpp"
+#include "app/plot.hpp"
 #include "optimize/motor_identification.hpp"
-
-extern char** environ;
 
 namespace po = boost::program_options;
 
@@ -180,38 +174,6 @@ std::string FitCsv(const MotorIdentificationSummary& s) {
 
 // ---- plots (one gnuplot run draws every step) ----
 
-std::string GnuplotQuoted(const std::string& text) {
-  std::string quoted = "'";
-  for (const char c : text) {
-    quoted += c;
-    if (c == '\'') quoted += '\'';
-  }
-  return quoted + "'";
-}
-
-class TempFile {
- public:
-  explicit TempFile(const char* stem) {
-    std::string pattern = (std::filesystem::temp_directory_path() / (std::string(stem) + "-XXXXXX")).string();
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    const int fd = ::mkstemp(buffer.data());
-    if (fd < 0) throw InputError(std::string("temporary folder: expected a writable folder, found ") + std::strerror(errno));
-    ::close(fd);
-    path_ = buffer.data();
-  }
-  ~TempFile() {
-    std::error_code ec;
-    std::filesystem::remove(path_, ec);
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 // A gnuplot double-quoted string (lines joined by \n), with its own quotes and backslashes escaped.
 std::string GnuplotText(const std::vector<std::string>& lines) {
   std::string text = "\"";
@@ -241,7 +203,7 @@ std::string StepTitle(const MotorIdentificationSummary& s, std::size_t i) {
 }
 
 void Plot(const MotorIdentificationSummary& s, std::vector<std::unique_ptr<OutputFile>>& plots) {
-  TempFile data("quadtune-identify-data"), script("quadtune-identify-script"), log("quadtune-identify-log");
+  TempFile data("quadtune-identify-data");
   {
     std::ofstream d(data.path());
     for (const StepResult& r : s.steps) {
@@ -275,47 +237,9 @@ void Plot(const MotorIdentificationSummary& s, std::vector<std::unique_ptr<Outpu
     g << ", '' index " << i << " using 1:5 axes x1y2 with steps lw 1 lc rgb '#7f7f7f' title 'command (throttle)'\n";
   }
   g << "set output\n";
-  {
-    std::ofstream out(script.path());
-    out << g.str();
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.path().c_str(), O_WRONLY | O_TRUNC, 0);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::string program = "gnuplot", script_path = script.path().string();
-  char* argv[] = {program.data(), script_path.data(), nullptr};
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) {
-    throw InputError(std::string("gnuplot: expected the gnuplot program on PATH for the step plots (Debian package "
-                                 "gnuplot-nox; or pass --no-plots), found ") +
-                     (spawned == ENOENT ? "none" : std::strerror(spawned)));
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  std::string first_error;
-  {
-    std::ifstream in(log.path());
-    std::string text;
-    while (std::getline(in, text)) {
-      if (text.find_first_not_of(" \t^") != std::string::npos) {
-        first_error = text;
-        break;
-      }
-    }
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw InputError("gnuplot: expected the step plots, found the error " + Quoted(first_error, 160));
-  }
-  for (const auto& p : plots) {
-    std::error_code ec;
-    if (std::filesystem::file_size(p->temp_path(), ec) == 0 || ec) {
-      throw InputError("gnuplot: expected a plot written to " + p->path().string() + ", found an empty file");
-    }
-  }
+  std::vector<const OutputFile*> outputs;
+  for (const auto& p : plots) outputs.push_back(p.get());
+  RunGnuplot(g.str(), outputs, "the step plots (Debian package gnuplot-nox; or pass --no-plots)");
 }
 
 // ---- JSON ----

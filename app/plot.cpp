@@ -27,39 +27,6 @@ std::string Lower(std::string text) {
   return text;
 }
 
-// A gnuplot single-quoted string: the only escape is '' for '.
-std::string GnuplotQuoted(const std::string& text) {
-  std::string quoted = "'";
-  for (const char c : text) {
-    quoted += c;
-    if (c == '\'') quoted += '\'';
-  }
-  return quoted + "'";
-}
-
-// Temporary files in the system temp folder, removed when the guard goes.
-class TempFile {
- public:
-  explicit TempFile(const char* stem) {
-    std::string pattern = (std::filesystem::temp_directory_path() / (std::string(stem) + "-XXXXXX")).string();
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    const int fd = ::mkstemp(buffer.data());
-    if (fd < 0) throw InputError(std::string("temporary folder: expected a writable folder, found ") + std::strerror(errno));
-    ::close(fd);
-    path_ = buffer.data();
-  }
-  ~TempFile() {
-    std::error_code ec;
-    std::filesystem::remove(path_, ec);
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 void WriteData(const PlotSeries& s, const std::filesystem::path& path) {
   std::ofstream out(path);
@@ -135,37 +102,71 @@ void CheckPlotPath(const std::filesystem::path& path) {
   }
 }
 
-namespace {
+std::string GnuplotQuoted(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) {
+    quoted += c;
+    if (c == '\'') quoted += '\'';
+  }
+  return quoted + "'";
+}
 
-// Runs gnuplot on `script` (which draws into output.temp_path()); its messages go to a temporary log.
-void RunGnuplot(const std::filesystem::path& script, OutputFile& output) {
-  TempFile log("quadtune-plot-log");
+TempFile::TempFile(const char* stem) {
+  std::string pattern = (std::filesystem::temp_directory_path() / (std::string(stem) + "-XXXXXX")).string();
+  std::vector<char> buffer(pattern.begin(), pattern.end());
+  buffer.push_back('\0');
+  const int fd = ::mkstemp(buffer.data());
+  if (fd < 0) throw InputError(std::string("temporary folder: expected a writable folder, found ") + std::strerror(errno));
+  ::close(fd);
+  path_ = buffer.data();
+}
+
+TempFile::~TempFile() {
+  std::error_code ec;
+  std::filesystem::remove(path_, ec);
+}
+
+void RunGnuplot(const std::string& script_text, const std::vector<const OutputFile*>& outputs,
+                const std::string& needed_for) {
+  TempFile script("quadtune-plot-script"), log("quadtune-plot-log");
+  {
+    std::ofstream out(script.path());
+    out << script_text;
+    if (!out) throw InputError(script.path().string() + ": expected a writable temporary file, found a write error");
+  }
+  // gnuplot's messages go to the temporary log: the first one is quoted if it fails.
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.path().c_str(), O_WRONLY | O_TRUNC, 0);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::string program = "gnuplot", script_path = script.string();
+  std::string program = "gnuplot", script_path = script.path().string();
   char* argv[] = {program.data(), script_path.data(), nullptr};
   pid_t pid = 0;
   const int spawned = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
-    throw InputError(std::string("gnuplot: expected the gnuplot program on PATH for --plot (Debian package "
-                                 "gnuplot-nox), found ") +
+    throw InputError("gnuplot: expected the gnuplot program on PATH for " + needed_for + ", found " +
                      (spawned == ENOENT ? "none" : std::strerror(spawned)));
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
+  const std::string expected = outputs.size() == 1 ? "a plot written to " + outputs.front()->path().string()
+                                                   : std::to_string(outputs.size()) + " plots for " + needed_for;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw InputError("gnuplot: expected a plot written to " + output.path().string() + ", found the error " +
-                     Quoted(FirstLine(log.path()), 160));
+    throw InputError("gnuplot: expected " + expected + ", found the error " + Quoted(FirstLine(log.path()), 160));
   }
-  std::error_code ec;
-  if (std::filesystem::file_size(output.temp_path(), ec) == 0 || ec) {
-    throw InputError("gnuplot: expected a plot written to " + output.path().string() + ", found an empty file");
+  for (const OutputFile* output : outputs) {
+    std::error_code ec;
+    if (std::filesystem::file_size(output->temp_path(), ec) == 0 || ec) {
+      throw InputError("gnuplot: expected a plot written to " + output->path().string() + ", found an empty file");
+    }
   }
 }
+
+namespace {
+
+const char* const kNeededForPlot = "--plot (Debian package gnuplot-nox)";
 
 std::string Terminal(const OutputFile& output) {
   if (Lower(output.path().extension().string()) == ".svg") {
@@ -178,13 +179,9 @@ std::string Terminal(const OutputFile& output) {
 
 void PlotTrajectory(const PlotSeries& series, const std::string& title, OutputFile& output) {
   const bool svg = Lower(output.path().extension().string()) == ".svg";
-  TempFile data("quadtune-plot-data"), script("quadtune-plot-script");
+  TempFile data("quadtune-plot-data");
   WriteData(series, data.path());
-  {
-    std::ofstream out(script.path());
-    out << Script(series, title, data.path(), output.temp_path(), svg);
-  }
-  RunGnuplot(script.path(), output);
+  RunGnuplot(Script(series, title, data.path(), output.temp_path(), svg), {&output}, kNeededForPlot);
 }
 
 void PlotRuns(const std::vector<LabelledSeries>& runs, const std::string& title, OutputFile& output) {
@@ -217,12 +214,7 @@ void PlotRuns(const std::vector<LabelledSeries>& runs, const std::string& title,
     g << "\n";
   }
   g << "unset multiplot\nset output\n";
-  TempFile script("quadtune-plot-script");
-  {
-    std::ofstream out(script.path());
-    out << g.str();
-  }
-  RunGnuplot(script.path(), output);
+  RunGnuplot(g.str(), {&output}, kNeededForPlot);
 }
 
 namespace {
@@ -300,12 +292,7 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
     if (!panel.markers.empty()) g << "unset arrow\nunset label\n";
   }
   g << "unset multiplot\nset output\n";
-  TempFile script("quadtune-plot-script");
-  {
-    std::ofstream out(script.path());
-    out << g.str();
-  }
-  RunGnuplot(script.path(), output);
+  RunGnuplot(g.str(), {&output}, kNeededForPlot);
 }
 
 }  // namespace quadtune::app

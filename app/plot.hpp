@@ -21,6 +21,29 @@ struct PlotSeries {
   std::array<std::vector<double>, 3> setpoint_W_m;  ///< empty in replays
 };
 
+/// A gnuplot single-quoted string: the only escape is '' for '.
+std::string GnuplotQuoted(const std::string& text);
+
+/// A scratch file in the system temp folder (data and scripts for gnuplot), removed when the guard goes.
+class TempFile {
+ public:
+  /// Throws InputError if the temp folder is not writable.
+  explicit TempFile(const char* stem);
+  ~TempFile();
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// Runs gnuplot on `script_text`, which must draw into the temporary file of each of `outputs` (their
+/// callers commit them). Throws InputError if gnuplot is not on PATH (naming `needed_for`, e.g.
+/// "--plot"), fails (its first error line quoted) or leaves an output empty.
+void RunGnuplot(const std::string& script_text, const std::vector<const OutputFile*>& outputs,
+                const std::string& needed_for);
+
 /// Throws UsageError unless `path` ends in .png or .svg.
 void CheckPlotPath(const std::filesystem::path& path);
 
