@@ -21,26 +21,6 @@ namespace {
 constexpr const char* kScenarioNames = "step, sine, waypoint or wind-hover";
 constexpr double kMaxSeed = 9007199254740992.0;  // 2^53: every whole number below it is a double
 
-int LineOfNode(const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  return mark.line >= 0 ? mark.line + 1 : 0;
-}
-
-std::size_t Distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 std::string Range(double lower, double upper, std::string_view unit) {
   std::string text = "[" + ShortestText(lower) + ", " + ShortestText(upper) + "]";
   if (!unit.empty()) text += " " + std::string(unit);

@@ -8,12 +8,19 @@
 namespace quadtune::app {
 namespace {
 
+std::string WithUnit(std::string_view what, std::string_view unit) {
+  std::string text(what);
+  if (!unit.empty()) text += " [" + std::string(unit) + "]";
+  return text;
+}
+
+}  // namespace
+
 int LineOfNode(const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
   return mark.line >= 0 ? mark.line + 1 : 0;
 }
 
-// Edit distance, to point at a misspelt key when a required one is missing.
 std::size_t Distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -28,14 +35,6 @@ std::size_t Distance(std::string_view a, std::string_view b) {
   }
   return row[b.size()];
 }
-
-std::string WithUnit(std::string_view what, std::string_view unit) {
-  std::string text(what);
-  if (!unit.empty()) text += " [" + std::string(unit) + "]";
-  return text;
-}
-
-}  // namespace
 
 std::string DescribeNode(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";

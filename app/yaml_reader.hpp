@@ -87,6 +87,12 @@ class YamlMap {
   std::map<std::string, std::unique_ptr<YamlMap>, std::less<>> children_;
 };
 
+/// 1-based line of `node` in its file; 0 if yaml-cpp has no mark for it.
+int LineOfNode(const YAML::Node& node);
+
+/// Edit (Levenshtein) distance, to point at a misspelt key when a required one is missing.
+std::size_t Distance(std::string_view a, std::string_view b);
+
 /// A short description of a node's kind for "found …": "a map", "a list", "'text'", "nothing".
 std::string DescribeNode(const YAML::Node& node);
 
