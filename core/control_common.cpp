@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angle_math.hpp"
+
 namespace quadtune {
 
 EulerAngles EulerFromQuaternion(const Eigen::Vector4d& q) {
@@ -13,9 +15,9 @@ EulerAngles EulerFromQuaternion(const Eigen::Vector4d& q) {
   EulerAngles e;
   e.sin_pitch = std::clamp(-r31, -1.0, 1.0);
   e.cos_pitch = std::sqrt(r32 * r32 + r33 * r33);
-  e.roll_rad = std::atan2(r32, r33);
-  e.pitch_rad = std::asin(e.sin_pitch);
-  e.yaw_rad = std::atan2(r21, r11);
+  e.roll_rad = Atan2(r32, r33);
+  e.pitch_rad = Atan2(e.sin_pitch, e.cos_pitch);  // = asin(sin θ) on a unit quaternion
+  e.yaw_rad = Atan2(r21, r11);
   if (e.cos_pitch > 1e-9) {
     e.sin_roll = r32 / e.cos_pitch;
     e.cos_roll = r33 / e.cos_pitch;
@@ -48,9 +50,11 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& u, const Eule
   out.thrust_N = std::clamp(airframe.mass_kg * (g + u.z()) / tilt_cosine, 0.0, max_thrust_N);
   const double sy = attitude.sin_yaw, cy = attitude.cos_yaw;
   const double vertical = u.z() + g;
-  const double norm = std::sqrt(u.x() * u.x() + u.y() * u.y() + vertical * vertical);
-  const double pitch = std::atan2(u.x() * cy + u.y() * sy, vertical);
-  const double roll = norm > 0.0 ? std::asin(std::clamp((u.x() * sy - u.y() * cy) / norm, -1.0, 1.0)) : 0.0;
+  // In the yaw frame the acceleration is (forward, lateral, vertical): pitch tilts the thrust forward,
+  // then roll by asin(lateral/|u + g|) = atan2(lateral, |(forward, vertical)|).
+  const double forward = u.x() * cy + u.y() * sy, lateral = u.x() * sy - u.y() * cy;
+  const double pitch = Atan2(forward, vertical);
+  const double roll = Atan2(lateral, std::sqrt(forward * forward + vertical * vertical));
   out.pitch_sp_rad = std::clamp(pitch, -tilt_limit_rad, tilt_limit_rad);
   out.roll_sp_rad = std::clamp(roll, -tilt_limit_rad, tilt_limit_rad);
   return out;

@@ -1,0 +1,64 @@
+// core/angle_math.hpp: the controllers' Atan2 against libm.
+#include "core/angle_math.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "core/random.hpp"
+
+namespace quadtune {
+namespace {
+
+// Distance in units in the last place between two finite doubles of any sign.
+std::int64_t UlpDistance(double a, double b) {
+  auto ordered = [](double d) {
+    std::int64_t i;
+    std::memcpy(&i, &d, sizeof i);
+    return i < 0 ? std::numeric_limits<std::int64_t>::min() - i : i;
+  };
+  const std::int64_t d = ordered(a) - ordered(b);
+  return d < 0 ? -d : d;
+}
+
+TEST(Atan2, WithinTwoUlpOfLibmInEveryOctantAndAcrossMagnitudes) {
+  Random random(7);
+  std::int64_t worst = 0;
+  for (int k = 0; k < 2'000'000; ++k) {
+    double y = random.Uniform(-1.0, 1.0), x = random.Uniform(-1.0, 1.0);
+    if (k % 2 == 1) {  // ratios from 1e-26 to 1e26
+      y *= std::exp(random.Uniform(-30.0, 30.0));
+      x *= std::exp(random.Uniform(-30.0, 30.0));
+    }
+    if (k % 7 == 0) x = std::copysign(0.66 * std::abs(y) * (1.0 + 1e-3 * random.Uniform(-1.0, 1.0)), x);  // the reduction switch
+    worst = std::max(worst, UlpDistance(Atan2(y, x), std::atan2(y, x)));
+  }
+  EXPECT_LE(worst, 2);
+}
+
+TEST(Atan2, RecoversAnglesFromTheirSineAndCosine) {
+  for (double angle = -M_PI + 1e-3; angle < M_PI; angle += 1e-3) {
+    EXPECT_NEAR(Atan2(std::sin(angle), std::cos(angle)), angle, 4e-16 * std::max(1.0, std::abs(angle)));
+    EXPECT_NEAR(Atan2(3.0 * std::sin(angle), 3.0 * std::cos(angle)), angle, 4e-16 * std::max(1.0, std::abs(angle)));
+  }
+}
+
+TEST(Atan2, AxesInfinitiesAndNanAreLibms) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double values[] = {0.0, -0.0, 1.0, -1.0, 1e-300, -1e300, inf, -inf};
+  for (double y : values) {
+    for (double x : values) {
+      const double ours = Atan2(y, x), libm = std::atan2(y, x);
+      EXPECT_EQ(ours, libm) << "y " << y << " x " << x;
+      EXPECT_EQ(std::signbit(ours), std::signbit(libm)) << "y " << y << " x " << x;
+    }
+  }
+  EXPECT_TRUE(std::isnan(Atan2(std::nan(""), 1.0)));
+  EXPECT_TRUE(std::isnan(Atan2(1.0, std::nan(""))));
+}
+
+}  // namespace
+}  // namespace quadtune
