@@ -186,7 +186,11 @@ void Plant::Step(const Eigen::Vector4d& speed_command_rad_s, const Disturbance& 
     speed_half[i] = MotorSpeedAt(false, start, older[i], newer[i]);
     speed_end[i] = MotorSpeedAt(true, start, older[i], newer[i]);
   }
-  const RotorForcing f_start = Forcing(speed_start), f_half = Forcing(speed_half), f_end = Forcing(speed_end);
+  // Ideal motors with a whole-step delay hold one speed over the step: one forcing serves all stages.
+  const bool constant_speed = ideal_motors_ && delay_fraction_ == 0.0;
+  const RotorForcing f_start = Forcing(speed_start);
+  const RotorForcing f_half = constant_speed ? f_start : Forcing(speed_half);
+  const RotorForcing f_end = constant_speed ? f_start : Forcing(speed_end);
 
   // Classical RK4 on the rigid-body state (p, v, q, ω).
   constexpr int n = 13;
