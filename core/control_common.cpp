@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/angle_math.hpp"
+#include "core/elementary_functions.hpp"
 
 namespace quadtune {
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/elementary_functions.hpp"
+
 namespace quadtune {
 
 void DclipidParams::Validate() const {
@@ -23,7 +25,7 @@ HsicParams DclipidParams::Hsic(int axis) const {
 Eigen::Vector3d TanhLaw(const Eigen::Vector3d& error, const Eigen::Vector3d& gain,
                         const Eigen::Vector3d& limit) {
   Eigen::Vector3d y;
-  for (int i = 0; i < 3; ++i) y[i] = limit[i] * std::tanh(gain[i] * error[i] / limit[i]);
+  for (int i = 0; i < 3; ++i) y[i] = limit[i] * Tanh(gain[i] * error[i] / limit[i]);
   return y;
 }
 

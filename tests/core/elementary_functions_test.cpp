@@ -1,5 +1,5 @@
-// core/angle_math.hpp: the controllers' Atan2 against libm.
-#include "core/angle_math.hpp"
+// core/elementary_functions.hpp: the controllers' Atan2 against libm.
+#include "core/elementary_functions.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -58,6 +58,30 @@ TEST(Atan2, AxesInfinitiesAndNanAreLibms) {
   }
   EXPECT_TRUE(std::isnan(Atan2(std::nan(""), 1.0)));
   EXPECT_TRUE(std::isnan(Atan2(1.0, std::nan(""))));
+}
+
+TEST(Tanh, WithinTwoUlpOfLibmFromTinyToSaturated) {
+  Random random(11);
+  std::int64_t worst = 0;
+  for (int k = 0; k < 2'000'000; ++k) {
+    const double x = k % 2 == 1 ? random.Uniform(-25.0, 25.0)
+                                : random.Uniform(-1.0, 1.0) * std::exp(random.Uniform(-40.0, 1.0));  // around the 0.625 switch too
+    worst = std::max(worst, UlpDistance(Tanh(x), std::tanh(x)));
+  }
+  EXPECT_LE(worst, 2);
+}
+
+TEST(Tanh, IsOddBoundedAndLibmsAtTheEnds) {
+  for (double x = 0.0; x < 30.0; x += 1e-3) {
+    EXPECT_EQ(Tanh(-x), -Tanh(x));
+    EXPECT_LE(std::abs(Tanh(x)), 1.0);
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double x : {0.0, -0.0, 22.0, -40.0, inf, -inf}) {
+    EXPECT_EQ(Tanh(x), std::tanh(x)) << x;
+    EXPECT_EQ(std::signbit(Tanh(x)), std::signbit(std::tanh(x))) << x;
+  }
+  EXPECT_TRUE(std::isnan(Tanh(std::nan(""))));
 }
 
 }  // namespace
