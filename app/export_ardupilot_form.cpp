@@ -233,10 +233,11 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
   n.push_back("  - The target filter FLTT (the simulator has none; FLTT = 0 is outside the documented range).");
   if (form == ThrustForm::kArduPilot) {
     n.push_back("  - Saturation: thrust_form ardupilot mixes as AP_MotorsMatrix (MOT_YAW_HEADROOM 200,");
-    n.push_back("    ATC_THR_MIX_MAX 0.5) without the rate/velocity-PID output limits, as ArduPilot; it freezes the z");
-    n.push_back("    velocity integrator on the throttle limit but not the rate integrators, and ArduPilot's PSC_ACCZ loop");
-    n.push_back("    acts on the measured acceleration: gains whose steps saturate still fly differently (see the");
-    n.push_back("    check); PSC_VELZ_IMAX is left at the vehicle's value.");
+    n.push_back("    ATC_THR_MIX_MAX 0.5) without the rate/velocity-PID output limits, as ArduPilot, and flies ArduPilot's");
+    n.push_back("    angle law (thrust vector and heading errors); it freezes the z velocity integrator on the throttle");
+    n.push_back("    limit but not the rate integrators, and ArduPilot's PSC_ACCZ loop acts on the measured acceleration:");
+    n.push_back("    gains whose steps saturate fly slightly differently (see the check); PSC_VELZ_IMAX is left at the");
+    n.push_back("    vehicle's value.");
   } else {
     n.push_back("  - Saturation: the simulator's rate-PID output limit (" + Short(g.rate_limits.output_limit) +
                 " rad/s^2), velocity-PID output limit (" + Short(g.velocity.limits.output_limit) +

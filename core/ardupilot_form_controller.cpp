@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
+#include "core/plant.hpp"
 #include "core/px4_form_controller.hpp"
 
 namespace quadtune {
@@ -72,6 +75,64 @@ double SqrtController(double error, double p, double second_order_limit, double 
     }
   }
   return dt > 0.0 ? std::clamp(rate, -std::abs(error) / dt, std::abs(error) / dt) : rate;
+}
+
+Eigen::Vector3d ArduPilotAttitudeError(const Eigen::Vector4d& q_WB, const Eigen::Vector4d& target_WB, double yaw_p,
+                                       double* thrust_error_angle_rad) {
+  // thrust_vector_rotation_angles: the thrust axis is body z (FLU; ArduPilot's [0, 0, -1] in FRD).
+  const Eigen::Matrix3d body = RotationFromQuaternion(q_WB);
+  const Eigen::Vector3d body_thrust_W = body.col(2);
+  const Eigen::Vector3d target_thrust_W = RotationFromQuaternion(target_WB).col(2);
+  Eigen::Vector3d axis_W = body_thrust_W.cross(target_thrust_W);
+  const double thrust_error_angle = std::acos(std::clamp(body_thrust_W.dot(target_thrust_W), -1.0, 1.0));
+  if (thrust_error_angle_rad != nullptr) *thrust_error_angle_rad = thrust_error_angle;
+  const double length = axis_W.norm();
+  axis_W = length < 1e-12 || thrust_error_angle == 0.0 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(axis_W / length);
+  // The correction is a rotation about the axis expressed in the body frame.
+  const Eigen::Vector3d axis_B = body.transpose() * axis_W;
+  const double half = thrust_error_angle / 2.0;
+  const Eigen::Vector4d correction(std::cos(half), std::sin(half) * axis_B.x(), std::sin(half) * axis_B.y(),
+                                   std::sin(half) * axis_B.z());
+  Eigen::Vector3d error = RotationVector(correction);
+  // "calculate the remaining rotation required after thrust vector is rotated transformed to the body frame"
+  const Eigen::Vector4d heading = QuatMultiply(QuatConjugate(correction), QuatMultiply(QuatConjugate(q_WB), target_WB));
+  error.z() = RotationVector(heading).z();
+  // thrust_heading_rotation_angles: "Limit Yaw Error based on maximum acceleration"
+  constexpr double kYawAccelMax = 120.0 * M_PI / 180.0;  // AC_ATTITUDE_ACCEL_Y_CONTROLLER_MAX_RADSS
+  if (yaw_p != 0.0 && std::abs(error.z()) > kYawAccelMax / yaw_p) {
+    error.z() = std::clamp(error.z(), -kYawAccelMax / yaw_p, kYawAccelMax / yaw_p);
+  }
+  return error;
+}
+
+Eigen::Vector3d ArduPilotAttitudeRateTarget(const Eigen::Vector4d& q_WB, const Eigen::Vector3d& gyro, double roll_sp,
+                                            double pitch_sp, double yaw_sp, const Eigen::Vector3d& angle_p,
+                                            const Eigen::Vector3d& accel_max, double dt) {
+  double thrust_error_angle = 0.0;
+  const Eigen::Vector3d error =
+      ArduPilotAttitudeError(q_WB, QuatFromEuler(roll_sp, pitch_sp, yaw_sp), angle_p.z(), &thrust_error_angle);
+  // update_ang_vel_target_from_att_error, AC_ATTITUDE_ACCEL_RP/Y_CONTROLLER_MIN/MAX_RADSS
+  const double rp_min = 40.0 * M_PI / 180.0, rp_max = 720.0 * M_PI / 180.0;
+  const double y_min = 10.0 * M_PI / 180.0, y_max = 120.0 * M_PI / 180.0;
+  Eigen::Vector3d rate;
+  for (int i = 0; i < 3; ++i) {
+    if (accel_max[i] > 0.0) {
+      const double limit = std::clamp(accel_max[i] / 2.0, i < 2 ? rp_min : y_min, i < 2 ? rp_max : y_max);
+      rate[i] = SqrtController(error[i], angle_p[i], limit, dt);
+    } else {
+      rate[i] = angle_p[i] * error[i];
+    }
+  }
+  // attitude_controller_run_quat: "Correct the thrust vector and smoothly add feedforward and yaw input"
+  // (the feed-forward rate is zero with ATC_RATE_FF_ENAB = 0).
+  constexpr double kThrustErrorAngle = 30.0 * M_PI / 180.0;  // AC_ATTITUDE_THRUST_ERROR_ANGLE
+  if (thrust_error_angle > 2.0 * kThrustErrorAngle) {
+    rate.z() = gyro.z();
+  } else if (thrust_error_angle > kThrustErrorAngle) {
+    const double feedforward_scalar = 1.0 - (thrust_error_angle - kThrustErrorAngle) / kThrustErrorAngle;
+    rate.z() = gyro.z() * (1.0 - feedforward_scalar) + rate.z() * feedforward_scalar;
+  }
+  return rate;
 }
 
 ArduPilotMotors::ArduPilotMotors(const Airframe& airframe) : speed_max_(airframe.motor.speed_max_rad_s) {
@@ -246,22 +307,11 @@ void ArduPilotFormController::PositionControl(const PlantState& state, const Set
   telemetry_.thrust_sp_N = throttle_ * motors_.thrust_per_unit_N();
 }
 
-// AC_AttitudeControl::attitude_controller_run_quat without input shaping (ATC_RATE_FF_ENAB = 0).
+// AC_AttitudeControl::input_euler_angle_roll_pitch_yaw → attitude_controller_run_quat without input shaping
+// (ATC_RATE_FF_ENAB = 0).
 void ArduPilotFormController::AttitudeControl(const PlantState& state, const Setpoint& setpoint) {
-  const double dt = 1.0 / rates_.attitude_hz;
-  const Eigen::Vector4d target = QuatFromEuler(roll_sp_, pitch_sp_, setpoint.yaw_rad);
-  const Eigen::Vector3d error = RotationVector(QuatMultiply(QuatConjugate(state.attitude_WB), target));
-  const double rp_min = 40.0 * M_PI / 180.0, rp_max = 720.0 * M_PI / 180.0;  // AC_ATTITUDE_ACCEL_*_CONTROLLER_*
-  const double y_min = 10.0 * M_PI / 180.0, y_max = 120.0 * M_PI / 180.0;
-  for (int i = 0; i < 3; ++i) {
-    const double accel_max = p_.accel_max_rad_s2[i];
-    if (accel_max > 0.0) {
-      const double limit = std::clamp(accel_max / 2.0, i < 2 ? rp_min : y_min, i < 2 ? rp_max : y_max);
-      rate_sp_[i] = SqrtController(error[i], p_.angle_p_1_s[i], limit, dt);
-    } else {
-      rate_sp_[i] = p_.angle_p_1_s[i] * error[i];
-    }
-  }
+  rate_sp_ = ArduPilotAttitudeRateTarget(state.attitude_WB, state.rate_B_rad_s, roll_sp_, pitch_sp_, setpoint.yaw_rad,
+                                         p_.angle_p_1_s, p_.accel_max_rad_s2, 1.0 / rates_.attitude_hz);
   telemetry_.attitude_sp_rad = {roll_sp_, pitch_sp_, setpoint.yaw_rad};
   telemetry_.rate_sp_B_rad_s = rate_sp_;
 }

@@ -2,8 +2,9 @@
 // (`quadtune export --format ardupilot`, ECOSYSTEM.md §2). Sources, ArduPilot/ardupilot libraries/:
 //   AC_PID/AC_PID.cpp            out = P·e_f + I + D·ė_f, FF·target added by the caller; target, error and
 //                                derivative first-order filters FLTT / FLTE / FLTD; D on the filtered ERROR
-//   AC_AttitudeControl           angle P through sqrt_controller (ATC_ACCEL_*_MAX / 2), rate PIDs per body
-//                                axis, angle boost 1/cos(tilt); ATC_RATE_FF_ENAB = 0 (no input shaping)
+//   AC_AttitudeControl           attitude error split into thrust vector and heading, angle P through
+//                                sqrt_controller (ATC_ACCEL_*_MAX / 2), rate PIDs per body axis, angle boost
+//                                1/cos(tilt); ATC_RATE_FF_ENAB = 0 (no input shaping)
 //   AC_PosControl                pos P → vel PID → acceleration target; lean angles atan(a/g) (vertical
 //                                acceleration NOT included: decoupled); vertical accel PID on the measured
 //                                acceleration → throttle (×0.001) + MOT_THST_HOVER, plus PSC_ACCZ_FF·target
@@ -111,6 +112,24 @@ class ArduPilotMotors {
 
 /// ArduPilot's sqrt_controller (AP_Math/control.cpp).
 double SqrtController(double error, double p, double second_order_limit, double dt_s);
+
+/// AC_AttitudeControl::thrust_heading_rotation_angles (AC_AttitudeControl.cpp, Copter 4.x): the body-frame
+/// attitude error [rad] of attitude q_WB against target_WB, split as thrust_vector_rotation_angles does into
+/// the rotation that tilts the measured thrust axis onto the target's (x, y) and the heading rotation left
+/// after it (z, limited to AC_ATTITUDE_ACCEL_Y_CONTROLLER_MAX_RADSS / ATC_ANG_YAW_P).
+/// `thrust_error_angle_rad`, if given: the angle between the two thrust axes.
+Eigen::Vector3d ArduPilotAttitudeError(const Eigen::Vector4d& q_WB, const Eigen::Vector4d& target_WB, double yaw_p_1_s,
+                                       double* thrust_error_angle_rad = nullptr);
+/// AC_AttitudeControl::attitude_controller_run_quat with ATC_RATE_FF_ENAB = 0 (no rate feed-forward) for the
+/// Euler target (roll, pitch, yaw) as input_euler_angle_roll_pitch_yaw sets it: the error above through
+/// update_ang_vel_target_from_att_error (sqrt_controller per axis, the plain angle P where ATC_ACCEL_*_MAX
+/// is 0); while the thrust error exceeds AC_ATTITUDE_THRUST_ERROR_ANGLE (30 deg) the yaw target fades to the
+/// measured yaw rate, all of it above 60 deg. Also used by the simulator's cascade in velocity_pid.thrust_form
+/// ardupilot. Returns the body-rate target [rad/s].
+Eigen::Vector3d ArduPilotAttitudeRateTarget(const Eigen::Vector4d& q_WB, const Eigen::Vector3d& rate_B_rad_s,
+                                            double roll_sp_rad, double pitch_sp_rad, double yaw_sp_rad,
+                                            const Eigen::Vector3d& angle_p_1_s,
+                                            const Eigen::Vector3d& accel_max_rad_s2, double dt_s);
 
 class ArduPilotFormController {
  public:

@@ -52,6 +52,13 @@ Eigen::Vector4d CascadeController::Update(const PlantState& state, const Setpoin
       telemetry_.rate_sp_B_rad_s = Px4AttitudeRateSetpoint(
           state.attitude_WB, AttitudeFromBodyZ(velocity_loop_.px4_thrust_sp().normalized(), setpoint.yaw_rad),
           params_.attitude_p_1_s, px4_defaults.yaw_weight, px4_defaults.rate_max_rad_s);
+    } else if (params_.velocity.thrust_form == ThrustForm::kArduPilot) {
+      // ArduPilot's angle loop (core/ardupilot_form_controller ArduPilotAttitudeRateTarget:
+      // AC_AttitudeControl::attitude_controller_run_quat, thrust vector and heading errors, the plain angle P
+      // that ATC_ACCEL_*_MAX = 0 selects, as export writes) instead of Euler errors.
+      telemetry_.rate_sp_B_rad_s = ArduPilotAttitudeRateTarget(
+          state.attitude_WB, state.rate_B_rad_s, thrust_and_tilt_.roll_sp_rad, thrust_and_tilt_.pitch_sp_rad,
+          setpoint.yaw_rad, params_.attitude_p_1_s, Eigen::Vector3d::Zero(), 1.0 / params_.loop_rates_hz.attitude_hz);
     } else {
       // Attitude P on Euler errors → Euler-rate setpoint → body-rate setpoint (§2.5).
       const Eigen::Vector3d attitude_error = AttitudeError(thrust_and_tilt_, setpoint.yaw_rad, attitude);

@@ -228,20 +228,22 @@ TEST_F(ArduPilotFormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains
   }
 }
 
-// On TUNED ArduPilot-form gains the requirement is NOT met (disabled, not passed): gains made with
+// On TUNED ArduPilot-form gains, made with
 //   quadtune tune --problem configs/problems/cascade_paper_ardupilot.yaml --out DIR
-// (position_p 2/3, velocity kp 5.9/8, attitude P 12, rate kp 53.7, ki 38.8: everything at ArduPilot's
-// bounds) differ by 10.02 mm (1.002 %) on the (1, 1, 1) m step (x 10.02, y 6.55, z 9.90 mm, at t = 0.565 s).
+// (position_p 1.99/3, velocity kp 5.8/8, attitude P 12, rate kp 40, ki 34: at ArduPilot's bounds; the steps
+// saturate from t = 0) the (1, 1, 1) m step differs by 2.72 mm (x 2.24, y 2.72, z 1.25 mm, at t = 0.575 s).
 // History: 137 mm before ATC_ACCEL_R/P/Y_MAX = 0 was exported; 46.1 mm while the ArduPilot-form
 // controller clipped the motors (all four at 800 rad/s, no torque) and the simulator's Mixer lowered the
 // collective; 19.1 mm with AP_MotorsMatrix::output_armed_stabilizing on both sides (ArduPilotMotors::Mix);
 // 14.5 mm without the simulator's rate- and velocity-PID output limits in thrust_form ardupilot (ArduPilot
 // clamps neither); 12.5 mm with AC_PID's integrator freeze on the motors' limit flags in the form
-// controller; 10.02 mm with the same freeze on the simulator's z velocity integrator.
-// Not yet mirrored on the simulator's side: the freeze of the rate integrators on limit.roll/pitch/yaw
-// (its rate Pid integrates up to integrator_limit regardless of saturation), and ArduPilot's PSC_ACCZ PID
-// on the measured acceleration and its D on the filtered error.
-TEST_F(ExportRoundTrip, DISABLED_ArduPilotThreeAxisStepWithinOnePercentOnTunedGains) {
+// controller; 10.02 mm with the same freeze on the simulator's z velocity integrator; 2.72 mm with
+// ArduPilot's angle law (AC_AttitudeControl::thrust_heading_rotation_angles, ArduPilotAttitudeRateTarget)
+// on both sides instead of the simulator's Euler-angle errors, which at 35 deg of lean and angle P 12 gave
+// other body rates. What is left is the rate loops' FLTT (100 Hz; the simulator has no target filter) and
+// ArduPilot's PSC_ACCZ P and I on the measured acceleration (the simulator maps the acceleration target
+// straight to throttle): without those two on the firmware side the responses agree to 0.002 mm.
+TEST_F(ExportRoundTrip, ArduPilotThreeAxisStepWithinOnePercentOnTunedGains) {
   ScratchDir out;
   ASSERT_EQ(test::Cli({"tune", "--problem", Config("problems/cascade_paper_ardupilot.yaml").string(), "--out",
                        (out.path() / "t").string(), "--quiet"}).code,

@@ -96,6 +96,39 @@ TEST(SqrtController, LinearInsideTheLinearDistanceSquareRootOutside) {
   EXPECT_NEAR(SqrtController(dist * (1 + 1e-9), p, limit, 0.0), dist * p, 1e-6);
 }
 
+// AC_AttitudeControl::thrust_heading_rotation_angles: tilt error about the body axes, the heading left over.
+TEST(ArduPilotAttitude, ThrustVectorThenHeadingErrors) {
+  const Eigen::Vector4d level(1, 0, 0, 0);
+  const Eigen::Vector4d roll(std::cos(0.15), std::sin(0.15), 0, 0);  // 0.3 rad about x
+  Eigen::Vector3d e = ArduPilotAttitudeError(level, roll, 4.0);
+  EXPECT_NEAR(e.x(), 0.3, 1e-12);
+  EXPECT_NEAR(e.y(), 0.0, 1e-12);
+  EXPECT_NEAR(e.z(), 0.0, 1e-12);
+  const Eigen::Vector4d yaw(std::cos(0.05), 0, 0, std::sin(0.05));  // 0.1 rad about z
+  e = ArduPilotAttitudeError(level, yaw, 4.0);
+  EXPECT_NEAR(e.head<2>().norm(), 0.0, 1e-12);
+  EXPECT_NEAR(e.z(), 0.1, 1e-12);
+  // The heading error is limited to AC_ATTITUDE_ACCEL_Y_CONTROLLER_MAX_RADSS / ATC_ANG_YAW_P.
+  EXPECT_NEAR(ArduPilotAttitudeError(level, yaw, 30.0).z(), (120.0 * M_PI / 180.0) / 30.0, 1e-12);
+  // Tilted in roll, a pitch target: the tilt axis is in the body frame, both x and y.
+  e = ArduPilotAttitudeError(roll, Eigen::Vector4d(std::cos(0.1), 0, std::sin(0.1), 0), 4.0);
+  EXPECT_LT(e.x(), -0.25);
+  EXPECT_GT(e.y(), 0.15);
+}
+
+// attitude_controller_run_quat: above 30 deg of thrust error the yaw target fades to the gyro, fully at 60.
+TEST(ArduPilotAttitude, YawTargetFadesToTheGyroOnLargeThrustErrors) {
+  const Eigen::Vector4d level(1, 0, 0, 0);
+  const Eigen::Vector3d p(6, 6, 4), gyro(0, 0, 0.7), none = Eigen::Vector3d::Zero();
+  const double yaw = 0.1;
+  EXPECT_NEAR(ArduPilotAttitudeRateTarget(level, gyro, 0.2, 0.0, yaw, p, none, 1e-3).z(), 0.4, 1e-9);
+  EXPECT_NEAR(ArduPilotAttitudeRateTarget(level, gyro, 1.2, 0.0, yaw, p, none, 1e-3).z(), 0.7, 1e-12);
+  const double at45 = ArduPilotAttitudeRateTarget(level, gyro, 45.0 * M_PI / 180.0, 0.0, yaw, p, none, 1e-3).z();
+  EXPECT_GT(at45, 0.4);
+  EXPECT_LT(at45, 0.7);
+  EXPECT_NEAR(ArduPilotAttitudeRateTarget(level, gyro, 0.2, 0.0, 0.0, p, none, 1e-3).x(), 6.0 * 0.2, 1e-9);
+}
+
 TEST(AcPid, UnfilteredIsAPositionalPidWithDOnTheError) {
   AcPid pid(AcPidGains{.p = 2.0, .i = 10.0, .d = 0.5, .ff = 0.3, .imax = 0.05});
   const double dt = 0.01;
