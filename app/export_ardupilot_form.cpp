@@ -127,7 +127,7 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
   AcPidGains* axes[] = {&p.rate_roll, &p.rate_pitch, &p.rate_yaw};
   for (int i = 0; i < 3; ++i) {
     *axes[i] = {.p = rate[i]->kp / A[i], .i = rate[i]->ki / A[i], .d = rate[i]->kd / A[i], .ff = 0.0,
-                .imax = g.rate_limits.integrator_limit / A[i], .target_filter_hz = i < 2 ? 100.0 : 50.0,
+                .imax = g.rate_limits.integrator_limit / A[i], .target_filter_hz = kArduPilotRateTargetFilterHz[i],
                 .error_filter_hz = 0.0, .derivative_filter_hz = rate_cut_hz};
   }
   p.angle_p_1_s = g.attitude_p_1_s;
@@ -139,11 +139,11 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
   p.pos_z_p_1_s = g.position_p_1_s.z();
   p.vel_z = {.p = g.velocity.z.kp, .i = g.velocity.z.ki, .d = g.velocity.z.kd, .imax = p.vel_z.imax,
              .error_filter_hz = 0.0, .derivative_filter_hz = vel_cut_hz};
-  p.accel_z.p = hover;
-  p.accel_z.i = 2.0 * hover;
-  p.accel_z.ff = 10.0 * hover / g0;
+  p.accel_z = ArduPilotAccelZGains(hover, g0);
   p.hover_throttle = hover;
 
+  const ThrustForm form = g.velocity.thrust_form;
+  const bool ardupilot_form = form == ThrustForm::kArduPilot;
   std::map<std::string, std::string> from;
   const char* names[] = {"ATC_RAT_RLL_", "ATC_RAT_PIT_", "ATC_RAT_YAW_"};
   for (int i = 0; i < 3; ++i) {
@@ -152,10 +152,12 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
     const std::string key = "rate_pid." + Axis(i) + ".";
     from[n + "P"] = key + "kp " + Short(rate[i]->kp) + " 1/s / " + a;
     from[n + "I"] = key + "ki " + Short(rate[i]->ki) + " 1/s^2 / " + a;
-    from[n + "D"] = key + "kd " + Short(rate[i]->kd) + " / " + a + " (ArduPilot: D on the error, simulator: on the rate)";
+    from[n + "D"] = key + "kd " + Short(rate[i]->kd) + " / " + a +
+                    (ardupilot_form ? " (D on the filtered error in both)" : " (ArduPilot: D on the error, simulator: on the rate)");
     from[n + "FF"] = "the simulator has no rate feed-forward";
     from[n + "IMAX"] = "rate_pid.integrator_limit_rad_s2 " + Short(g.rate_limits.integrator_limit) + " / " + a;
-    from[n + "FLTT"] = "the simulator has no target filter: the top of the documented range";
+    from[n + "FLTT"] = ardupilot_form ? "the top of the documented range; thrust_form ardupilot filters its rate targets so"
+                                      : "the simulator has no target filter: the top of the documented range";
     from[n + "FLTE"] = "off: the simulator has no error filter";
     from[n + "FLTD"] = "rate_pid.derivative_cutoff_rad_s " + Short(g.rate_limits.derivative_cutoff_rad_s) + " / 2 pi";
   }
@@ -167,7 +169,6 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
   }
   from["ATC_ANG_PIT_P"] = "attitude_p.pitch";
   from["ATC_ANG_YAW_P"] = "attitude_p.yaw";
-  const ThrustForm form = g.velocity.thrust_form;
   from["ANGLE_MAX"] = form == ThrustForm::kArduPilot
                           ? "velocity_pid.tilt_limit_deg x 100 (thrust_form ardupilot: the lean angle in both)"
                           : "velocity_pid.tilt_limit_deg x 100 (simulator: roll and pitch each; ArduPilot: lean angle)";
@@ -209,7 +210,9 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
               Short(A.x()) + ", " + Short(A.y()) + ", " + Short(A.z()) + ") rad/s^2;");
   n.push_back("  each rate gain = simulator gain / A. Position and velocity gains carry over (cm in, cm out).");
   n.push_back("  Vertical: throttle = MOT_THST_HOVER + 0.001 (ACCZ PID(a_target - a_measured) + FF a_target) [cm/s^2],");
-  n.push_back("  FF = 10 MOT_THST_HOVER / g reproduces the simulator's thrust m (g + u_z); P and I correct model error.");
+  n.push_back(ardupilot_form
+                  ? "  FF = 10 MOT_THST_HOVER / g gives thrust m (g + a_target); thrust_form ardupilot runs the same loop."
+                  : "  FF = 10 MOT_THST_HOVER / g reproduces the simulator's thrust m (g + u_z); P and I correct model error.");
   if (form == ThrustForm::kArduPilot) {
     n.push_back("  Thrust and tilt: the gains use velocity_pid.thrust_form ardupilot, ArduPilot's own (lean angles");
     n.push_back("  atan(a/g) without the vertical acceleration, throttle boosted by the measured tilt).");
@@ -227,16 +230,18 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
     n.push_back("  - Thrust: thrust_form px4 projects the collective on the DESIRED tilt; ArduPilot boosts the");
     n.push_back("    throttle by the MEASURED tilt (1/cos), so they differ while the attitude lags a tilt setpoint.");
   }
-  n.push_back("  - Eq. 20's feedback linearisation (inertial and gyroscopic terms); ArduPilot adds none.");
-  n.push_back("  - D acts on the (filtered) rate error in ArduPilot, on the measured rate in the simulator: rate");
-  n.push_back("    setpoint changes kick ArduPilot's D term when D > 0.");
-  n.push_back("  - The target filter FLTT (the simulator has none; FLTT = 0 is outside the documented range).");
-  if (form == ThrustForm::kArduPilot) {
-    n.push_back("  - Saturation: thrust_form ardupilot mixes as AP_MotorsMatrix (MOT_YAW_HEADROOM 200,");
-    n.push_back("    ATC_THR_MIX_MAX 0.5) without the rate/velocity-PID output limits, as ArduPilot, and flies ArduPilot's");
-    n.push_back("    angle law (thrust vector and heading errors); it freezes the z velocity integrator on the throttle");
-    n.push_back("    limit but not the rate integrators, and ArduPilot's PSC_ACCZ loop acts on the measured acceleration:");
-    n.push_back("    gains whose steps saturate fly slightly differently (see the check); PSC_VELZ_IMAX is left at the");
+  if (!ardupilot_form) {  // thrust_form ardupilot runs AC_PID rate loops and no Eq. 20 terms
+    n.push_back("  - Eq. 20's feedback linearisation (inertial and gyroscopic terms); ArduPilot adds none.");
+    n.push_back("  - D acts on the (filtered) rate error in ArduPilot, on the measured rate in the simulator: rate");
+    n.push_back("    setpoint changes kick ArduPilot's D term when D > 0.");
+    n.push_back("  - The target filter FLTT (the simulator has none; FLTT = 0 is outside the documented range).");
+  }
+  if (ardupilot_form) {
+    n.push_back("  - The control laws: none; thrust_form ardupilot flies ArduPilot's from the position P to the motors");
+    n.push_back("    (AC_PID rate loops with these FLTT and the limit-flag integrator freeze, the thrust-vector/heading");
+    n.push_back("    angle law, PSC_ACCZ on the measured acceleration, AP_MotorsMatrix mixing with MOT_YAW_HEADROOM 200,");
+    n.push_back("    ATC_THR_MIX_MAX 0.5, no PID output limits). Not in either: input shaping, the ATC_THR_MIX slew and");
+    n.push_back("    throttle filter, AC_PID_2D's horizontal limit vector, notches; PSC_VELZ_IMAX is left at the");
     n.push_back("    vehicle's value.");
   } else {
     n.push_back("  - Saturation: the simulator's rate-PID output limit (" + Short(g.rate_limits.output_limit) +

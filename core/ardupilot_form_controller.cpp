@@ -57,6 +57,10 @@ double AcPid::Update(double target, double measurement, double dt, bool limit) {
   return error_ * g_.p + integrator_ + derivative_ * g_.d;
 }
 
+AcPidGains ArduPilotAccelZGains(double hover, double g) {
+  return {.p = hover, .i = 2.0 * hover, .ff = 10.0 * hover / g, .imax = 800.0, .error_filter_hz = 20.0};
+}
+
 double SqrtController(double error, double p, double second_order_limit, double dt) {
   double rate;
   if (second_order_limit <= 0.0) {

@@ -52,6 +52,15 @@ class AcPid {
   double target_ = 0.0, error_ = 0.0, derivative_ = 0.0, integrator_ = 0.0;
 };
 
+/// ATC_RAT_RLL/PIT/YAW_FLTT [Hz] that `quadtune export` writes (the top of the documented ranges; FLTT = 0
+/// is outside them) and that the simulator's velocity_pid.thrust_form ardupilot filters its rate targets with.
+inline constexpr double kArduPilotRateTargetFilterHz[3] = {100.0, 100.0, 50.0};
+
+/// PSC_ACCZ_* that `quadtune export` writes for hover throttle MOT_THST_HOVER (P = hover, I = 2 hover, the
+/// ArduPilot tuning guide's values; FF = 10 hover / g so that throttle = hover (1 + a_z/g)) with ArduPilot's
+/// defaults PSC_ACCZ_IMAX 800 and FLTE 20 Hz; the simulator's thrust_form ardupilot runs the same loop.
+AcPidGains ArduPilotAccelZGains(double hover_throttle, double gravity_m_s2);
+
 /// The ArduPilot parameters the form controller reads (defaults: Copter 4.x). Velocity gains act on
 /// m/s → m/s² exactly as on cm/s → cm/s²; the vertical acceleration PID keeps ArduPilot's units
 /// (input cm/s², output d% = 1/1000 throttle).

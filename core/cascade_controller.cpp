@@ -1,5 +1,6 @@
 #include "core/cascade_controller.hpp"
 
+#include <cmath>
 #include <limits>
 
 namespace quadtune {
@@ -24,6 +25,16 @@ void CascadeController::Reset() {
     rate_limits.output_limit = std::numeric_limits<double>::infinity();
   }
   for (int i = 0; i < 3; ++i) rate_pid_[i] = Pid(*gains[i], rate_limits, 1.0 / rates.rate_hz);
+  // thrust_form ardupilot: AC_PID as AC_AttitudeControl_Multi::rate_controller_run runs it, in the
+  // simulator's units (the gains export divides by A): target filtered at the FLTT export writes, D on the
+  // filtered error, |I| <= integrator_limit, the integrator frozen on the motors' limit flags.
+  for (int i = 0; i < 3; ++i) {
+    ardupilot_rate_pid_[i] = AcPid({.p = gains[i]->kp, .i = gains[i]->ki, .d = gains[i]->kd,
+                                    .imax = rate_limits.integrator_limit,
+                                    .target_filter_hz = kArduPilotRateTargetFilterHz[i],
+                                    .derivative_filter_hz = rate_limits.derivative_cutoff_rad_s / (2.0 * M_PI)});
+  }
+  ardupilot_limits_ = {};
   tick_ = 0;
   thrust_and_tilt_ = {};
   actuation_.Reset();
@@ -68,7 +79,15 @@ Eigen::Vector4d CascadeController::Update(const PlantState& state, const Setpoin
   }
   // Body-rate PID → angular acceleration → torque (§2.6) → allocation.
   Eigen::Vector3d& u = telemetry_.angular_acceleration_sp_B_rad_s2;
-  for (int i = 0; i < 3; ++i) u[i] = rate_pid_[i].Update(telemetry_.rate_sp_B_rad_s[i], state.rate_B_rad_s[i]);
+  if (params_.velocity.thrust_form == ThrustForm::kArduPilot) {
+    const double dt = 1.0 / params_.loop_rates_hz.rate_hz;
+    const bool limited[3] = {ardupilot_limits_.roll, ardupilot_limits_.pitch, ardupilot_limits_.yaw};
+    for (int i = 0; i < 3; ++i) {
+      u[i] = ardupilot_rate_pid_[i].Update(telemetry_.rate_sp_B_rad_s[i], state.rate_B_rad_s[i], dt, limited[i]);
+    }
+  } else {
+    for (int i = 0; i < 3; ++i) u[i] = rate_pid_[i].Update(telemetry_.rate_sp_B_rad_s[i], state.rate_B_rad_s[i]);
+  }
   telemetry_.thrust_sp_N = thrust_and_tilt_.thrust_N;
   ++tick_;
   if (params_.velocity.thrust_form == ThrustForm::kPx4) {
@@ -90,10 +109,10 @@ Eigen::Vector4d CascadeController::Update(const PlantState& state, const Setpoin
                                        .cwiseProduct(airframe_.inertia_kg_m2)
                                        .cwiseQuotient(ardupilot_motors_.torque_per_unit_Nm());
     const double per_unit = ardupilot_motors_.thrust_per_unit_N();
-    ArduPilotMotorLimits limits;
-    const Eigen::Vector4d speeds = ardupilot_motors_.SpeedsOfThrust(ardupilot_motors_.Mix(
-        thrust_and_tilt_.thrust_N / per_unit, rpy_in, airframe_.mass_kg * airframe_.gravity_m_s2 / per_unit, &limits));
-    velocity_loop_.set_throttle_limited(limits.throttle_lower || limits.throttle_upper);
+    const Eigen::Vector4d speeds = ardupilot_motors_.SpeedsOfThrust(
+        ardupilot_motors_.Mix(thrust_and_tilt_.thrust_N / per_unit, rpy_in,
+                              airframe_.mass_kg * airframe_.gravity_m_s2 / per_unit, &ardupilot_limits_));
+    velocity_loop_.set_throttle_limited(ardupilot_limits_.throttle_lower || ardupilot_limits_.throttle_upper);
     return speeds;
   }
   return actuation_.Command(thrust_and_tilt_.thrust_N, u + injection.angular_acceleration_B_rad_s2,

@@ -157,7 +157,9 @@ ThrustAndTilt VelocityLoop::Update(const Eigen::Vector3d& v_sp, const Eigen::Vec
   if (thrust_form_ == ThrustForm::kPx4) return Px4Update(v_sp, v, attitude, airframe, injection);
   if (thrust_form_ == ThrustForm::kArduPilot) {
     acceleration_sp_ = {x_.Update(v_sp.x(), v.x()), y_.Update(v_sp.y(), v.y()), ArduPilotZ(v_sp.z(), v.z())};
-    return ThrustAndTiltInForm(thrust_form_, acceleration_sp_ + injection, attitude, airframe, tilt_limit_rad_);
+    Eigen::Vector3d u = acceleration_sp_ + injection;
+    u.z() = ArduPilotAccelZ(u.z(), v.z(), airframe);
+    return ThrustAndTiltInForm(thrust_form_, u, attitude, airframe, tilt_limit_rad_);
   }
   acceleration_sp_ = {x_.Update(v_sp.x(), v.x()), y_.Update(v_sp.y(), v.y()), z_.Update(v_sp.z(), v.z())};
   return ThrustAndTiltInForm(thrust_form_, acceleration_sp_ + injection, attitude, airframe, tilt_limit_rad_);
@@ -229,10 +231,32 @@ double VelocityLoop::ArduPilotZ(double v_sp, double v) {
   return params_.z.kp * error + ardupilot_z_integral_ - params_.z.kd * ardupilot_z_derivative_;
 }
 
+// thrust_form ardupilot, vertical: AC_PosControl::update_z_controller runs PSC_ACCZ on the acceleration target
+// against the measured one (here the velocity differenced at this loop's rate, as the ArduPilot-form controller
+// does), throttle = 0.001 (PID + FF target) + MOT_THST_HOVER, with the gains export writes
+// (ArduPilotAccelZGains) and the integrator frozen on the motors' throttle limit. Returned as the vertical
+// acceleration whose thrust m (g + u_z) is that throttle, for ArduPilotThrustAndTilt's boost.
+double VelocityLoop::ArduPilotAccelZ(double accel_target_z, double velocity_z, const Airframe& airframe) {
+  const double g = airframe.gravity_m_s2, hover = airframe.mass_kg * g / MaxThrust(airframe);
+  if (ardupilot_accel_first_) {
+    ardupilot_accel_first_ = false;
+    ardupilot_previous_vz_ = velocity_z;
+    ardupilot_accel_z_ = AcPid(ArduPilotAccelZGains(hover, g));
+  }
+  const double measured = (velocity_z - ardupilot_previous_vz_) / dt_s_;
+  ardupilot_previous_vz_ = velocity_z;
+  const double output_d_percent = ardupilot_accel_z_.Update(100.0 * accel_target_z, 100.0 * measured, dt_s_,
+                                                            ardupilot_throttle_limited_) +
+                                  ardupilot_accel_z_.FeedForward();
+  const double throttle = hover + 0.001 * output_d_percent;
+  return g * (throttle / hover - 1.0);
+}
+
 void VelocityLoop::Reset() {
   ardupilot_z_integral_ = ardupilot_z_derivative_ = ardupilot_z_previous_ = 0.0;
   ardupilot_z_first_ = true;
   ardupilot_throttle_limited_ = false;
+  ardupilot_accel_first_ = true;
   x_.Reset();
   y_.Reset();
   z_.Reset();

@@ -19,7 +19,8 @@
 //               without the vertical acceleration (decoupled), and the throttle boosted by the MEASURED
 //               tilt (AC_AttitudeControl_Multi::get_throttle_boosted): F = m (g + u_z) k / clamp(cos φ cos θ,
 //               0.1, 1), k = clamp(10 cos φ cos θ, 0, 1). While climbing at u_z the horizontal acceleration
-//               is (g + u_z)/g times paper_eq20's.
+//               is (g + u_z)/g times paper_eq20's. In VelocityLoop::Update u_z first passes ArduPilot's
+//               PSC_ACCZ loop on the measured vertical acceleration (AC_PosControl::update_z_controller).
 // All three give the same setpoints in hover and for slow manoeuvres; they differ in transients, so gains
 // for a firmware should be tuned with its form.
 #pragma once
@@ -30,6 +31,7 @@
 #include <Eigen/Core>
 
 #include "core/airframe.hpp"
+#include "core/ardupilot_form_controller.hpp"
 #include "core/control_common.hpp"
 #include "core/controller_params.hpp"
 #include "core/pid.hpp"
@@ -70,6 +72,7 @@ class VelocityLoop {
 
  private:
   double ArduPilotZ(double velocity_sp_z, double velocity_z);
+  double ArduPilotAccelZ(double accel_target_z, double velocity_z, const Airframe& airframe);
   ThrustAndTilt Px4Update(const Eigen::Vector3d& velocity_sp_W_m_s, const Eigen::Vector3d& velocity_W_m_s,
                           const EulerAngles& attitude, const Airframe& airframe,
                           const Eigen::Vector3d& injection_W_m_s2);
@@ -86,6 +89,10 @@ class VelocityLoop {
   // thrust_form ardupilot: the z velocity PID (the Pid's form, with AC_PID's integrator freeze).
   double ardupilot_z_integral_ = 0.0, ardupilot_z_derivative_ = 0.0, ardupilot_z_previous_ = 0.0;
   bool ardupilot_z_first_ = true, ardupilot_throttle_limited_ = false;
+  // thrust_form ardupilot: the PSC_ACCZ AC_PID on the measured vertical acceleration.
+  AcPid ardupilot_accel_z_;
+  double ardupilot_previous_vz_ = 0.0;
+  bool ardupilot_accel_first_ = true;
   double tilt_limit_rad_ = 0.0;
   ThrustForm thrust_form_ = ThrustForm::kPaperEq20;
   Eigen::Vector3d acceleration_sp_ = Eigen::Vector3d::Zero();

@@ -230,8 +230,8 @@ TEST_F(ArduPilotFormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains
 
 // On TUNED ArduPilot-form gains, made with
 //   quadtune tune --problem configs/problems/cascade_paper_ardupilot.yaml --out DIR
-// (position_p 1.99/3, velocity kp 5.8/8, attitude P 12, rate kp 40, ki 34: at ArduPilot's bounds; the steps
-// saturate from t = 0) the (1, 1, 1) m step differs by 2.72 mm (x 2.24, y 2.72, z 1.25 mm, at t = 0.575 s).
+// (position_p 2/2.98, velocity kp 6/7.66, attitude P 12, rate kp 67.6, ki 36.5: at ArduPilot's bounds; the
+// steps saturate from t = 0) the (1, 1, 1) m step differs by 1.4e-5 mm: the float precision of the file.
 // History: 137 mm before ATC_ACCEL_R/P/Y_MAX = 0 was exported; 46.1 mm while the ArduPilot-form
 // controller clipped the motors (all four at 800 rad/s, no torque) and the simulator's Mixer lowered the
 // collective; 19.1 mm with AP_MotorsMatrix::output_armed_stabilizing on both sides (ArduPilotMotors::Mix);
@@ -240,9 +240,10 @@ TEST_F(ArduPilotFormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains
 // controller; 10.02 mm with the same freeze on the simulator's z velocity integrator; 2.72 mm with
 // ArduPilot's angle law (AC_AttitudeControl::thrust_heading_rotation_angles, ArduPilotAttitudeRateTarget)
 // on both sides instead of the simulator's Euler-angle errors, which at 35 deg of lean and angle P 12 gave
-// other body rates. What is left is the rate loops' FLTT (100 Hz; the simulator has no target filter) and
-// ArduPilot's PSC_ACCZ P and I on the measured acceleration (the simulator maps the acceleration target
-// straight to throttle): without those two on the firmware side the responses agree to 0.002 mm.
+// other body rates; 1.4e-5 mm once thrust_form ardupilot also ran ArduPilot's PSC_ACCZ loop on the measured
+// vertical acceleration (VelocityLoop::ArduPilotAccelZ) and AC_PID rate loops with the exported FLTT and the
+// limit-flag freeze. (The PSC_ACCZ loop alone, without FLTT and the rate freeze: 3.72 mm.) Both sides now
+// share ArduPilot's laws, so this checks the conversion (A = G/J, units, file precision) and not a model.
 TEST_F(ExportRoundTrip, ArduPilotThreeAxisStepWithinOnePercentOnTunedGains) {
   ScratchDir out;
   ASSERT_EQ(test::Cli({"tune", "--problem", Config("problems/cascade_paper_ardupilot.yaml").string(), "--out",

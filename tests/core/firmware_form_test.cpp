@@ -327,6 +327,25 @@ TEST(ThrustForm, TheVelocityLoopUsesItsForm) {
                                                       p.tilt_limit_rad).thrust_N);
 }
 
+// thrust_form ardupilot runs PSC_ACCZ (AC_PosControl::update_z_controller) on the measured vertical
+// acceleration: on the first update nothing has accelerated yet, so P (= hover) and one step of I (2 hover)
+// act on the whole target on top of the feed-forward m (g + u_z).
+TEST(ThrustForm, ArduPilotRunsTheVerticalAccelerationLoop) {
+  const Airframe a = test::PaperAirframe();
+  VelocityLoopParams p;
+  p.thrust_form = ThrustForm::kArduPilot;
+  const double dt = 1e-3;
+  VelocityLoop loop(p, dt);
+  const ThrustAndTilt t = loop.Update({0.0, 0.0, 0.5}, Eigen::Vector3d::Zero(), Level(), a, Eigen::Vector3d::Zero());
+  const double u = loop.acceleration_sp_W_m_s2().z(), g = a.gravity_m_s2, m = a.mass_kg;
+  EXPECT_NEAR(u, p.z.kp * 0.5 + p.z.ki * 0.5 * dt, 1e-12);
+  EXPECT_NEAR(t.thrust_N, m * (g + u) + m * g * u * (0.1 + 0.2 * dt), 1e-9);
+  // Once the measured acceleration is the target, only the integrator's memory is left.
+  const double v_z = u * dt;
+  const ThrustAndTilt next = loop.Update({0.0, 0.0, 0.5}, {0.0, 0.0, v_z}, Level(), a, Eigen::Vector3d::Zero());
+  EXPECT_LT(next.thrust_N, t.thrust_N);
+}
+
 // PX4's ControlAllocationSequentialDesaturation (MC_AIRMODE 0): at full collective a roll torque is kept
 // by lowering the thrust; at low collective the thrust is never raised, roll is reduced instead.
 TEST(Px4Allocation, DesaturatesByLoweringThrustThenRollPitch) {
