@@ -17,17 +17,12 @@ void CascadeController::Reset() {
   const double dt_velocity = 1.0 / rates.position_hz;
   velocity_loop_ = VelocityLoop(params_.velocity, dt_velocity);
   const PidGains* gains[] = {&params_.rate_roll, &params_.rate_pitch, &params_.rate_yaw};
-  PidLimits rate_limits = params_.rate_limits;
-  // thrust_form ardupilot: AC_AttitudeControl's rate AC_PIDs clamp only the integrator (ATC_RAT_*_IMAX);
-  // their output goes to the motors unclamped (AC_AttitudeControl_Multi::rate_controller_run), where
-  // AP_MotorsMatrix::output_armed_stabilizing fits it, so rate_limits.output_limit is not applied.
-  if (params_.velocity.thrust_form == ThrustForm::kArduPilot) {
-    rate_limits.output_limit = std::numeric_limits<double>::infinity();
-  }
+  const PidLimits& rate_limits = params_.rate_limits;
   for (int i = 0; i < 3; ++i) rate_pid_[i] = Pid(*gains[i], rate_limits, 1.0 / rates.rate_hz);
   // thrust_form ardupilot: AC_PID as AC_AttitudeControl_Multi::rate_controller_run runs it, in the
   // simulator's units (the gains export divides by A): target filtered at the FLTT export writes, D on the
-  // filtered error, |I| <= integrator_limit, the integrator frozen on the motors' limit flags.
+  // filtered error, |I| <= integrator_limit (ATC_RAT_*_IMAX), the integrator frozen on the motors' limit
+  // flags, and no output clamp (rate_limits.output_limit is not ArduPilot's): AP_MotorsMatrix fits it.
   for (int i = 0; i < 3; ++i) {
     ardupilot_rate_pid_[i] = AcPid({.p = gains[i]->kp, .i = gains[i]->ki, .d = gains[i]->kd,
                                     .imax = rate_limits.integrator_limit,

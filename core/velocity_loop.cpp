@@ -149,14 +149,27 @@ VelocityLoop::VelocityLoop(const VelocityLoopParams& params, double dt_s)
       y_(params.y, LimitsInForm(params), dt_s),
       z_(params.z, LimitsInForm(params), dt_s),
       tilt_limit_rad_(params.tilt_limit_rad),
-      thrust_form_(params.thrust_form) {}
+      thrust_form_(params.thrust_form) {
+  // thrust_form ardupilot: PSC_VELXY/VELZ as export writes them (IMAX = integrator_limit, FLTE off, FLTD =
+  // derivative_cutoff / 2 pi).
+  const PidGains* axes[] = {&params.x, &params.y, &params.z};
+  for (int i = 0; i < 3; ++i) {
+    ardupilot_velocity_[i] = AcPid({.p = axes[i]->kp, .i = axes[i]->ki, .d = axes[i]->kd,
+                                    .imax = params.limits.integrator_limit,
+                                    .derivative_filter_hz = params.limits.derivative_cutoff_rad_s / (2.0 * M_PI)});
+  }
+}
 
 ThrustAndTilt VelocityLoop::Update(const Eigen::Vector3d& v_sp, const Eigen::Vector3d& v,
                                    const EulerAngles& attitude, const Airframe& airframe,
                                    const Eigen::Vector3d& injection) {
   if (thrust_form_ == ThrustForm::kPx4) return Px4Update(v_sp, v, attitude, airframe, injection);
   if (thrust_form_ == ThrustForm::kArduPilot) {
-    acceleration_sp_ = {x_.Update(v_sp.x(), v.x()), y_.Update(v_sp.y(), v.y()), ArduPilotZ(v_sp.z(), v.z())};
+    // AC_PosControl's velocity AC_PIDs (update_xy_controller / update_z_controller): D on the filtered error;
+    // the z integrator frozen on the motors' throttle limit (AC_PID::update_i).
+    acceleration_sp_ = {ardupilot_velocity_[0].Update(v_sp.x(), v.x(), dt_s_),
+                        ardupilot_velocity_[1].Update(v_sp.y(), v.y(), dt_s_),
+                        ardupilot_velocity_[2].Update(v_sp.z(), v.z(), dt_s_, ardupilot_throttle_limited_)};
     Eigen::Vector3d u = acceleration_sp_ + injection;
     u.z() = ArduPilotAccelZ(u.z(), v.z(), airframe);
     return ThrustAndTiltInForm(thrust_form_, u, attitude, airframe, tilt_limit_rad_);
@@ -211,26 +224,6 @@ ThrustAndTilt VelocityLoop::Px4Update(const Eigen::Vector3d& v_sp, const Eigen::
   return Px4ThrustAndTiltFromThrust(thrust, attitude, airframe);
 }
 
-// thrust_form ardupilot, z: u = Kp e + I - Kd D(v) as Pid (no output limit), the integrator frozen while the
-// motors report a throttle limit unless it unwinds (AC_PID::update_i: "Ensure that integrator can only be
-// reduced if the output is saturated"), |I| <= integrator_limit (PSC_VELZ_IMAX).
-double VelocityLoop::ArduPilotZ(double v_sp, double v) {
-  if (ardupilot_z_first_) {
-    ardupilot_z_previous_ = v;
-    ardupilot_z_first_ = false;
-  }
-  const double error = v_sp - v;
-  const bool unwinding = (ardupilot_z_integral_ > 0.0 && error < 0.0) || (ardupilot_z_integral_ < 0.0 && error > 0.0);
-  if (!ardupilot_throttle_limited_ || unwinding) {
-    const double limit = params_.limits.integrator_limit;
-    ardupilot_z_integral_ = std::clamp(ardupilot_z_integral_ + params_.z.ki * error * dt_s_, -limit, limit);
-  }
-  const double dn = dt_s_ * params_.limits.derivative_cutoff_rad_s;
-  ardupilot_z_derivative_ += dn / (1.0 + dn) * ((v - ardupilot_z_previous_) / dt_s_ - ardupilot_z_derivative_);
-  ardupilot_z_previous_ = v;
-  return params_.z.kp * error + ardupilot_z_integral_ - params_.z.kd * ardupilot_z_derivative_;
-}
-
 // thrust_form ardupilot, vertical: AC_PosControl::update_z_controller runs PSC_ACCZ on the acceleration target
 // against the measured one (here the velocity differenced at this loop's rate, as the ArduPilot-form controller
 // does), throttle = 0.001 (PID + FF target) + MOT_THST_HOVER, with the gains export writes
@@ -253,8 +246,7 @@ double VelocityLoop::ArduPilotAccelZ(double accel_target_z, double velocity_z, c
 }
 
 void VelocityLoop::Reset() {
-  ardupilot_z_integral_ = ardupilot_z_derivative_ = ardupilot_z_previous_ = 0.0;
-  ardupilot_z_first_ = true;
+  for (int i = 0; i < 3; ++i) ardupilot_velocity_[i].Reset();
   ardupilot_throttle_limited_ = false;
   ardupilot_accel_first_ = true;
   x_.Reset();

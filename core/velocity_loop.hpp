@@ -20,7 +20,8 @@
 //               tilt (AC_AttitudeControl_Multi::get_throttle_boosted): F = m (g + u_z) k / clamp(cos φ cos θ,
 //               0.1, 1), k = clamp(10 cos φ cos θ, 0, 1). While climbing at u_z the horizontal acceleration
 //               is (g + u_z)/g times paper_eq20's. In VelocityLoop::Update u_z first passes ArduPilot's
-//               PSC_ACCZ loop on the measured vertical acceleration (AC_PosControl::update_z_controller).
+//               PSC_ACCZ loop on the measured vertical acceleration (AC_PosControl::update_z_controller),
+//               and the velocity PIDs are AC_PIDs (D on the filtered error, as export writes them).
 // All three give the same setpoints in hover and for slow manoeuvres; they differ in transients, so gains
 // for a firmware should be tuned with its form.
 #pragma once
@@ -65,13 +66,12 @@ class VelocityLoop {
   /// direction is the desired body z for PX4's attitude controller.
   [[nodiscard]] const Eigen::Vector3d& px4_thrust_sp() const { return px4_thrust_; }
   /// thrust_form ardupilot: the motors' limit.throttle_lower || limit.throttle_upper of the last output
-  /// (AP_MotorsMatrix::output_armed_stabilizing); while set, the z integrator only moves towards zero, as
-  /// AC_PosControl::update_z_controller passes it to AC_PID::update_i.
+  /// (AP_MotorsMatrix::output_armed_stabilizing); while set, the z velocity and PSC_ACCZ integrators only
+  /// move towards zero, as AC_PosControl::update_z_controller passes it to AC_PID::update_i.
   void set_throttle_limited(bool limited) { ardupilot_throttle_limited_ = limited; }
   void Reset();
 
  private:
-  double ArduPilotZ(double velocity_sp_z, double velocity_z);
   double ArduPilotAccelZ(double accel_target_z, double velocity_z, const Airframe& airframe);
   ThrustAndTilt Px4Update(const Eigen::Vector3d& velocity_sp_W_m_s, const Eigen::Vector3d& velocity_W_m_s,
                           const EulerAngles& attitude, const Airframe& airframe,
@@ -86,9 +86,9 @@ class VelocityLoop {
   Eigen::Vector3d px4_previous_velocity_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d px4_thrust_ = Eigen::Vector3d::UnitZ();
   bool px4_first_ = true;
-  // thrust_form ardupilot: the z velocity PID (the Pid's form, with AC_PID's integrator freeze).
-  double ardupilot_z_integral_ = 0.0, ardupilot_z_derivative_ = 0.0, ardupilot_z_previous_ = 0.0;
-  bool ardupilot_z_first_ = true, ardupilot_throttle_limited_ = false;
+  // thrust_form ardupilot: AC_PosControl's velocity AC_PIDs (x, y, z) instead of x_, y_, z_.
+  AcPid ardupilot_velocity_[3];
+  bool ardupilot_throttle_limited_ = false;
   // thrust_form ardupilot: the PSC_ACCZ AC_PID on the measured vertical acceleration.
   AcPid ardupilot_accel_z_;
   double ardupilot_previous_vz_ = 0.0;
