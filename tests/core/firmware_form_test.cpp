@@ -346,6 +346,23 @@ TEST(ThrustForm, ArduPilotRunsTheVerticalAccelerationLoop) {
   EXPECT_LT(next.thrust_N, t.thrust_N);
 }
 
+// thrust_form ardupilot's velocity PIDs are AC_PIDs: D on the (filtered) error, so a velocity setpoint step
+// kicks it, where the Pid of the other forms differentiates the measured velocity only.
+TEST(ThrustForm, ArduPilotVelocityDerivativeActsOnTheError) {
+  const Airframe a = test::PaperAirframe();
+  VelocityLoopParams p;
+  p.x = {.kp = 0.0, .ki = 0.0, .kd = 0.5};
+  const double dt = 1e-3, alpha = dt * p.limits.derivative_cutoff_rad_s / (1.0 + dt * p.limits.derivative_cutoff_rad_s);
+  for (ThrustForm form : {ThrustForm::kArduPilot, ThrustForm::kPaperEq20}) {
+    p.thrust_form = form;
+    VelocityLoop loop(p, dt);
+    loop.Update(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Level(), a, Eigen::Vector3d::Zero());
+    loop.Update({0.2, 0.0, 0.0}, Eigen::Vector3d::Zero(), Level(), a, Eigen::Vector3d::Zero());
+    const double expected = form == ThrustForm::kArduPilot ? 0.5 * alpha * 0.2 / dt : 0.0;
+    EXPECT_NEAR(loop.acceleration_sp_W_m_s2().x(), expected, 1e-9) << ThrustFormName(form);
+  }
+}
+
 // PX4's ControlAllocationSequentialDesaturation (MC_AIRMODE 0): at full collective a roll torque is kept
 // by lowering the thrust; at low collective the thrust is never raised, roll is reduced instead.
 TEST(Px4Allocation, DesaturatesByLoweringThrustThenRollPitch) {
