@@ -48,15 +48,20 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& u, const Eule
   // Altitude-priority thrust, paper Eq. 20 u1 with a guard against cos φ cos θ → 0 (A15).
   const double tilt_cosine = std::max(attitude.cos_roll * attitude.cos_pitch, 0.5);
   out.thrust_N = std::clamp(airframe.mass_kg * (g + u.z()) / tilt_cosine, 0.0, max_thrust_N);
+  const ThrustAndTilt tilt = TiltOfThrustAxis({u.x(), u.y(), u.z() + g}, attitude);
+  out.pitch_sp_rad = std::clamp(tilt.pitch_sp_rad, -tilt_limit_rad, tilt_limit_rad);
+  out.roll_sp_rad = std::clamp(tilt.roll_sp_rad, -tilt_limit_rad, tilt_limit_rad);
+  return out;
+}
+
+ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const EulerAngles& attitude) {
   const double sy = attitude.sin_yaw, cy = attitude.cos_yaw;
-  const double vertical = u.z() + g;
-  // In the yaw frame the acceleration is (forward, lateral, vertical): pitch tilts the thrust forward,
-  // then roll by asin(lateral/|u + g|) = atan2(lateral, |(forward, vertical)|).
-  const double forward = u.x() * cy + u.y() * sy, lateral = u.x() * sy - u.y() * cy;
-  const double pitch = Atan2(forward, vertical);
-  const double roll = Atan2(lateral, std::sqrt(forward * forward + vertical * vertical));
-  out.pitch_sp_rad = std::clamp(pitch, -tilt_limit_rad, tilt_limit_rad);
-  out.roll_sp_rad = std::clamp(roll, -tilt_limit_rad, tilt_limit_rad);
+  // In the yaw frame the axis is (forward, lateral, vertical).
+  const double forward = axis_W.x() * cy + axis_W.y() * sy, lateral = axis_W.x() * sy - axis_W.y() * cy;
+  const double vertical = axis_W.z();
+  ThrustAndTilt out;
+  out.pitch_sp_rad = Atan2(forward, vertical);
+  out.roll_sp_rad = Atan2(lateral, std::sqrt(forward * forward + vertical * vertical));
   return out;
 }
 

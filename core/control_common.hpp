@@ -38,6 +38,11 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& acceleration_
                                             const EulerAngles& attitude, const Airframe& airframe,
                                             double tilt_limit_rad);
 
+/// Roll and pitch setpoints [rad] (thrust_N left 0) of the attitude whose body z points along `axis_W`
+/// (any length > 0) at the measured yaw: ZYX angles, pitch tilting the axis forward in the yaw frame, then
+/// roll = asin(lateral/|axis|) = atan2(lateral, |(forward, vertical)|).
+ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const EulerAngles& attitude);
+
 /// Body rates (p, q, r) from Euler-angle rates (φ̇, θ̇, ψ̇) at the given attitude (DCLIPID.md §1.1).
 Eigen::Vector3d BodyRatesFromEulerRates(const EulerAngles& attitude, const Eigen::Vector3d& euler_rates);
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace quadtune {
 namespace {
@@ -64,12 +63,8 @@ ThrustAndTilt Px4ThrustAndTiltFromThrust(const Eigen::Vector3d& thrust, const Eu
                                          const Airframe& airframe) {
   const double collective = thrust.norm();
   const Eigen::Vector3d body_z = collective > 1e-12 ? Eigen::Vector3d(thrust / collective) : Eigen::Vector3d::UnitZ();
-  ThrustAndTilt out;
+  ThrustAndTilt out = TiltOfThrustAxis(body_z, attitude);
   out.thrust_N = collective * MaxThrust(airframe);
-  // ZYX angles of the attitude with this body z at the measured yaw (Rz(−ψ)·body_z = (sθ cφ, −sφ, cθ cφ)).
-  const double sy = attitude.sin_yaw, cy = attitude.cos_yaw;
-  out.pitch_sp_rad = std::atan2(body_z.x() * cy + body_z.y() * sy, body_z.z());
-  out.roll_sp_rad = std::asin(std::clamp(body_z.x() * sy - body_z.y() * cy, -1.0, 1.0));
   return out;
 }
 
@@ -133,25 +128,17 @@ ThrustAndTilt ThrustAndTiltInForm(ThrustForm form, const Eigen::Vector3d& u, con
   return ThrustAndTiltFromAcceleration(u, attitude, airframe, tilt_limit_rad);
 }
 
-// thrust_form ardupilot: AC_PosControl's velocity AC_PIDs limit only the integrator (PSC_VEL*_IMAX, which
-// export writes from integrator_limit); their output, the acceleration target, is not clamped there
-// (AC_PosControl::update_xy_controller / update_z_controller), so velocity_pid.output_limit is not applied.
-static PidLimits LimitsInForm(const VelocityLoopParams& params) {
-  PidLimits limits = params.limits;
-  if (params.thrust_form == ThrustForm::kArduPilot) limits.output_limit = std::numeric_limits<double>::infinity();
-  return limits;
-}
-
 VelocityLoop::VelocityLoop(const VelocityLoopParams& params, double dt_s)
     : params_(params),
       dt_s_(dt_s),
-      x_(params.x, LimitsInForm(params), dt_s),
-      y_(params.y, LimitsInForm(params), dt_s),
-      z_(params.z, LimitsInForm(params), dt_s),
+      x_(params.x, params.limits, dt_s),
+      y_(params.y, params.limits, dt_s),
+      z_(params.z, params.limits, dt_s),
       tilt_limit_rad_(params.tilt_limit_rad),
       thrust_form_(params.thrust_form) {
   // thrust_form ardupilot: PSC_VELXY/VELZ as export writes them (IMAX = integrator_limit, FLTE off, FLTD =
-  // derivative_cutoff / 2 pi).
+  // derivative_cutoff / 2 pi). AC_PID limits only its integrator: the acceleration target is not clamped
+  // (AC_PosControl::update_xy_controller / update_z_controller), so velocity_pid.output_limit does not apply.
   const PidGains* axes[] = {&params.x, &params.y, &params.z};
   for (int i = 0; i < 3; ++i) {
     ardupilot_velocity_[i] = AcPid({.p = axes[i]->kp, .i = axes[i]->ki, .d = axes[i]->kd,
