@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/px4_form_controller.hpp"
+
 namespace quadtune {
 namespace {
 
-// PX4's defaults of MPC_THR_MIN, MPC_THR_MAX, MPC_THR_XY_MARG (multicopter_position_control_params.yaml);
-// `quadtune export --format px4` writes these values.
-constexpr double kPx4ThrustMin = 0.12;
-constexpr double kPx4ThrustMax = 1.0;
-constexpr double kPx4ThrustXyMargin = 0.3;
+// PX4's defaults of MPC_THR_MIN, MPC_THR_MAX, MPC_THR_XY_MARG (Px4Parameters, as `quadtune export
+// --format px4` writes them).
+const Px4Parameters kPx4Defaults{};
+const double kPx4ThrustMin = kPx4Defaults.thrust_min;
+const double kPx4ThrustMax = kPx4Defaults.thrust_max;
+const double kPx4ThrustXyMargin = kPx4Defaults.thrust_xy_margin;
 
 double MaxThrust(const Airframe& a) {
   return 4.0 * a.thrust_coefficient_N_per_rad2_s2 * a.motor.speed_max_rad_s * a.motor.speed_max_rad_s;
