@@ -54,17 +54,6 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& u, const Eule
   return out;
 }
 
-ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const EulerAngles& attitude) {
-  const double sy = attitude.sin_yaw, cy = attitude.cos_yaw;
-  // In the yaw frame the axis is (forward, lateral, vertical).
-  const double forward = axis_W.x() * cy + axis_W.y() * sy, lateral = axis_W.x() * sy - axis_W.y() * cy;
-  const double vertical = axis_W.z();
-  ThrustAndTilt out;
-  out.pitch_sp_rad = Atan2(forward, vertical);
-  out.roll_sp_rad = Atan2(lateral, std::sqrt(forward * forward + vertical * vertical));
-  return out;
-}
-
 Eigen::Vector3d BodyRatesFromEulerRates(const EulerAngles& a, const Eigen::Vector3d& d) {
   return {d.x() - a.sin_pitch * d.z(),                                   //
           a.cos_roll * d.y() + a.sin_roll * a.cos_pitch * d.z(),        //

@@ -6,6 +6,7 @@
 
 #include "core/airframe.hpp"
 #include "core/controller_params.hpp"
+#include "core/elementary_functions.hpp"
 #include "core/mixer.hpp"
 #include "core/plant.hpp"
 
@@ -41,7 +42,17 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& acceleration_
 /// Roll and pitch setpoints [rad] (thrust_N left 0) of the attitude whose body z points along `axis_W`
 /// (any length > 0) at the measured yaw: ZYX angles, pitch tilting the axis forward in the yaw frame, then
 /// roll = asin(lateral/|axis|) = atan2(lateral, |(forward, vertical)|).
-ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const EulerAngles& attitude);
+/// (Inline: it is on the paper form's hot path.)
+inline ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const EulerAngles& attitude) {
+  const double sy = attitude.sin_yaw, cy = attitude.cos_yaw;
+  // In the yaw frame the axis is (forward, lateral, vertical).
+  const double forward = axis_W.x() * cy + axis_W.y() * sy, lateral = axis_W.x() * sy - axis_W.y() * cy;
+  const double vertical = axis_W.z();
+  ThrustAndTilt out;
+  out.pitch_sp_rad = Atan2(forward, vertical);
+  out.roll_sp_rad = Atan2(lateral, std::sqrt(forward * forward + vertical * vertical));
+  return out;
+}
 
 /// Body rates (p, q, r) from Euler-angle rates (φ̇, θ̇, ψ̇) at the given attitude (DCLIPID.md §1.1).
 Eigen::Vector3d BodyRatesFromEulerRates(const EulerAngles& attitude, const Eigen::Vector3d& euler_rates);

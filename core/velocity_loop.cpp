@@ -154,18 +154,22 @@ ThrustAndTilt VelocityLoop::Update(const Eigen::Vector3d& v_sp, const Eigen::Vec
                                    const EulerAngles& attitude, const Airframe& airframe,
                                    const Eigen::Vector3d& injection) {
   if (thrust_form_ == ThrustForm::kPx4) return Px4Update(v_sp, v, attitude, airframe, injection);
-  if (thrust_form_ == ThrustForm::kArduPilot) {
-    // AC_PosControl's velocity AC_PIDs (update_xy_controller / update_z_controller): D on the filtered error;
-    // the z integrator frozen on the motors' throttle limit (AC_PID::update_i).
-    acceleration_sp_ = {ardupilot_velocity_[0].Update(v_sp.x(), v.x(), dt_s_),
-                        ardupilot_velocity_[1].Update(v_sp.y(), v.y(), dt_s_),
-                        ardupilot_velocity_[2].Update(v_sp.z(), v.z(), dt_s_, ardupilot_throttle_limited_)};
-    Eigen::Vector3d u = acceleration_sp_ + injection;
-    u.z() = ArduPilotAccelZ(u.z(), v.z(), airframe);
-    return ThrustAndTiltInForm(thrust_form_, u, attitude, airframe, tilt_limit_rad_);
-  }
+  if (thrust_form_ == ThrustForm::kArduPilot) return ArduPilotUpdate(v_sp, v, attitude, airframe, injection);
   acceleration_sp_ = {x_.Update(v_sp.x(), v.x()), y_.Update(v_sp.y(), v.y()), z_.Update(v_sp.z(), v.z())};
-  return ThrustAndTiltInForm(thrust_form_, acceleration_sp_ + injection, attitude, airframe, tilt_limit_rad_);
+  return ThrustAndTiltFromAcceleration(acceleration_sp_ + injection, attitude, airframe, tilt_limit_rad_);
+}
+
+// thrust_form ardupilot: AC_PosControl's velocity AC_PIDs (update_xy_controller / update_z_controller), D on
+// the filtered error, the z integrator frozen on the motors' throttle limit (AC_PID::update_i); then PSC_ACCZ.
+ThrustAndTilt VelocityLoop::ArduPilotUpdate(const Eigen::Vector3d& v_sp, const Eigen::Vector3d& v,
+                                            const EulerAngles& attitude, const Airframe& airframe,
+                                            const Eigen::Vector3d& injection) {
+  acceleration_sp_ = {ardupilot_velocity_[0].Update(v_sp.x(), v.x(), dt_s_),
+                      ardupilot_velocity_[1].Update(v_sp.y(), v.y(), dt_s_),
+                      ardupilot_velocity_[2].Update(v_sp.z(), v.z(), dt_s_, ardupilot_throttle_limited_)};
+  Eigen::Vector3d u = acceleration_sp_ + injection;
+  u.z() = ArduPilotAccelZ(u.z(), v.z(), airframe);
+  return ArduPilotThrustAndTilt(u, attitude, airframe, tilt_limit_rad_);
 }
 
 // PX4 PositionControl::_velocityControl (PX4/PX4-Autopilot src/modules/mc_pos_control/PositionControl/

@@ -72,6 +72,9 @@ class VelocityLoop {
   void Reset();
 
  private:
+  ThrustAndTilt ArduPilotUpdate(const Eigen::Vector3d& velocity_sp_W_m_s, const Eigen::Vector3d& velocity_W_m_s,
+                                const EulerAngles& attitude, const Airframe& airframe,
+                                const Eigen::Vector3d& injection_W_m_s2);
   double ArduPilotAccelZ(double accel_target_z, double velocity_z, const Airframe& airframe);
   ThrustAndTilt Px4Update(const Eigen::Vector3d& velocity_sp_W_m_s, const Eigen::Vector3d& velocity_W_m_s,
                           const EulerAngles& attitude, const Airframe& airframe,
