@@ -2,7 +2,11 @@
 add_library(quadtune_core STATIC
   airframe.cpp mixer.cpp plant.cpp control_common.cpp pid.cpp velocity_loop.cpp
   cascade_controller.cpp hsic.cpp dclipid_controller.cpp pid_controller.cpp simulator.cpp wind.cpp environment.cpp
-  px4_form_controller.cpp ardupilot_form_controller.cpp)
+  px4_form_controller.cpp ardupilot_form_controller.cpp cascade_lanes.cpp)
 target_include_directories(quadtune_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadtune_core PUBLIC Eigen3::Eigen)
 quadtune_warnings(quadtune_core)
+# The lane (SIMD) code: no fused multiply-adds, so each lane keeps the scalar code's bits; no errno from
+# sqrt and no trapping floating-point exceptions, so sqrt and the selects of computed values vectorise
+# (none of the three changes a value: tests/core/*_lanes_test.cpp compare bits).
+set_source_files_properties(cascade_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")

@@ -8,17 +8,14 @@
 namespace quadtune {
 
 EulerAngles EulerFromQuaternion(const Eigen::Vector4d& q) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  // Elements of R_WB (paper Eq. 1) that determine the ZYX angles.
-  const double r11 = 1.0 - 2.0 * (y * y + z * z), r21 = 2.0 * (x * y + w * z);
-  const double r31 = 2.0 * (x * z - w * y), r32 = 2.0 * (y * z + w * x), r33 = 1.0 - 2.0 * (x * x + y * y);
+  const auto [r11, r21, r31, r32, r33, sin_pitch, cos_pitch] = EulerElementsFromQuaternion(q[0], q[1], q[2], q[3]);
   EulerAngles e;
-  e.sin_pitch = std::clamp(-r31, -1.0, 1.0);
-  e.cos_pitch = std::sqrt(r32 * r32 + r33 * r33);
+  e.sin_pitch = sin_pitch;
+  e.cos_pitch = cos_pitch;
   e.roll_rad = Atan2(r32, r33);
   e.pitch_rad = Atan2(e.sin_pitch, e.cos_pitch);  // = asin(sin θ) on a unit quaternion
   e.yaw_rad = Atan2(r21, r11);
-  if (e.cos_pitch > 1e-9) {
+  if (e.cos_pitch > kGimbalLockCosPitch) {
     e.sin_roll = r32 / e.cos_pitch;
     e.cos_roll = r33 / e.cos_pitch;
     const double inv = 1.0 / std::sqrt(r11 * r11 + r21 * r21);

@@ -2,6 +2,9 @@
 // the corrected paper Eq. 20 (angular acceleration → torque) and the setpoint / state types.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Core>
 
 #include "core/airframe.hpp"
@@ -24,6 +27,25 @@ struct EulerAngles {
   double sin_roll = 0.0, cos_roll = 1.0, sin_pitch = 0.0, cos_pitch = 1.0, sin_yaw = 0.0, cos_yaw = 1.0;
 };
 EulerAngles EulerFromQuaternion(const Eigen::Vector4d& q_WB);
+
+/// The elements of R_WB (paper Eq. 1) that determine the ZYX angles, and sin θ, cos θ from them
+/// (shared by EulerFromQuaternion and its lane form in core/cascade_lanes).
+struct EulerRotationElements {
+  double r11, r21, r31, r32, r33, sin_pitch, cos_pitch;
+};
+inline EulerRotationElements EulerElementsFromQuaternion(double w, double x, double y, double z) {
+  EulerRotationElements e;
+  e.r11 = 1.0 - 2.0 * (y * y + z * z);
+  e.r21 = 2.0 * (x * y + w * z);
+  e.r31 = 2.0 * (x * z - w * y);
+  e.r32 = 2.0 * (y * z + w * x);
+  e.r33 = 1.0 - 2.0 * (x * x + y * y);
+  e.sin_pitch = std::clamp(-e.r31, -1.0, 1.0);
+  e.cos_pitch = std::sqrt(e.r32 * e.r32 + e.r33 * e.r33);
+  return e;
+}
+/// Below this cos θ EulerFromQuaternion takes sin/cos of the angles instead of dividing by cos θ.
+inline constexpr double kGimbalLockCosPitch = 1e-9;
 
 /// Wraps an angle to (−π, π].
 double WrapAngle(double angle_rad);

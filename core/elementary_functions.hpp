@@ -15,16 +15,13 @@ namespace quadtune {
 
 namespace elementary_detail {
 
-/// atan(a) for a ∈ [0, 1].
-inline double AtanUnit(double a) {
-  constexpr double kPiOver4 = 7.85398163397448309616e-1;
-  constexpr double kPiOver4Low = 3.061616997868382943065e-17;  // π/4 − kPiOver4
-  double t = a, base = 0.0, low = 0.0;
-  if (a > 0.66) {  // atan(a) = π/4 + atan((a − 1)/(a + 1)), |(a − 1)/(a + 1)| ≤ 0.205
-    t = (a - 1.0) / (a + 1.0);
-    base = kPiOver4;
-    low = kPiOver4Low;
-  }
+inline constexpr double kPiOver4 = 7.85398163397448309616e-1;
+inline constexpr double kPiOver4Low = 3.061616997868382943065e-17;  // π/4 − kPiOver4
+inline constexpr double kPiOver2 = 1.57079632679489661923, kPiOver2Low = 6.123233995736766036e-17;
+inline constexpr double kPi = 3.14159265358979323846, kPiLow = 1.2246467991473532072e-16;
+
+/// base + atan(t) for |t| ≤ 0.66 (Cephes' rational approximation); `low` carries base's rounding error.
+inline double AtanReduced(double t, double base, double low) {
   const double z = t * t;
   const double p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z -
                     1.228866684490136173410e2) * z - 6.485021904942025371773e1;
@@ -33,25 +30,62 @@ inline double AtanUnit(double a) {
   return base + (t * (z * p / q) + t + low);
 }
 
+/// atan(a) for a ∈ [0, 1].
+inline double AtanUnit(double a) {
+  // Above 0.66: atan(a) = π/4 + atan((a − 1)/(a + 1)), |(a − 1)/(a + 1)| ≤ 0.205.
+  if (a > 0.66) return AtanReduced((a - 1.0) / (a + 1.0), kPiOver4, kPiOver4Low);
+  return AtanReduced(a, 0.0, 0.0);
+}
+
+/// The angle of (|x|, |y|)-octant points from the angle t ∈ [0, π/4] to the nearer axis, before the sign
+/// of y: above the diagonal |y| = |x| right (x > 0) or left of the y axis, and below it on the left.
+inline double AngleAboveDiagonalRight(double t) { return (kPiOver2 - t) + kPiOver2Low; }
+inline double AngleAboveDiagonalLeft(double t) { return (kPiOver2 + t) + kPiOver2Low; }
+inline double AngleBelowDiagonalLeft(double t) { return (kPi - t) + kPiLow; }
+
+/// Where Atan2 returns libm's answer: on an axis, at infinity or NaN (exact there, rare in a flight).
+inline bool Atan2NeedsLibm(double ax, double ay) {
+  return !(ax > 0.0) || !(ay > 0.0) || std::max(ax, ay) == std::numeric_limits<double>::infinity();
+}
+
 }  // namespace elementary_detail
 
 /// atan2(y, x) ∈ [−π, π] within 2 ulp of std::atan2 (off the axes; on them, and for ±∞ and NaN, it is
 /// std::atan2).
 inline double Atan2(double y, double x) {
-  constexpr double kPiOver2 = 1.57079632679489661923, kPiOver2Low = 6.123233995736766036e-17;
-  constexpr double kPi = 3.14159265358979323846, kPiLow = 1.2246467991473532072e-16;
+  using namespace elementary_detail;
   const double ax = std::abs(x), ay = std::abs(y);
+  if (Atan2NeedsLibm(ax, ay)) return std::atan2(y, x);
   const double big = std::max(ax, ay), small = std::min(ax, ay);
-  // On an axis, at infinity or NaN: libm's answer (exact there, and these are rare in a flight).
-  if (!(ax > 0.0) || !(ay > 0.0) || big == std::numeric_limits<double>::infinity()) return std::atan2(y, x);
-  const double t = elementary_detail::AtanUnit(small / big);  // the angle to the nearer axis
-  double r = t;                                                 // |y| ≤ |x|, x > 0
+  const double t = AtanUnit(small / big);  // the angle to the nearer axis
+  double r = t;                            // |y| ≤ |x|, x > 0
   if (ay > ax) {
-    r = x > 0.0 ? (kPiOver2 - t) + kPiOver2Low : (kPiOver2 + t) + kPiOver2Low;
+    r = x > 0.0 ? AngleAboveDiagonalRight(t) : AngleAboveDiagonalLeft(t);
   } else if (x < 0.0) {
-    r = (kPi - t) + kPiLow;
+    r = AngleBelowDiagonalLeft(t);
   }
   return std::copysign(r, y);
+}
+
+/// Atan2 of N pairs, out[i] = Atan2(y[i], x[i]) to the bit, written without branches (every candidate
+/// computed, then selected) so that the loop vectorises; the rare pairs that need libm are redone one by
+/// one afterwards.
+template <int N>
+inline void Atan2Lanes(const double* __restrict y, const double* __restrict x, double* __restrict out) {
+  using namespace elementary_detail;
+  for (int i = 0; i < N; ++i) {
+    const double ax = std::abs(x[i]), ay = std::abs(y[i]);
+    const double big = std::max(ax, ay), small = std::min(ax, ay);
+    const double a = small / big, reduced = (a - 1.0) / (a + 1.0);
+    const bool reduce = a > 0.66;
+    const double t = AtanReduced(reduce ? reduced : a, reduce ? kPiOver4 : 0.0, reduce ? kPiOver4Low : 0.0);
+    const double right = AngleAboveDiagonalRight(t), left = AngleAboveDiagonalLeft(t), below = AngleBelowDiagonalLeft(t);
+    const double r = ay > ax ? (x[i] > 0.0 ? right : left) : (x[i] < 0.0 ? below : t);
+    out[i] = std::copysign(r, y[i]);
+  }
+  for (int i = 0; i < N; ++i) {
+    if (Atan2NeedsLibm(std::abs(x[i]), std::abs(y[i]))) out[i] = std::atan2(y[i], x[i]);
+  }
 }
 
 /// tanh(x) within 2 ulp of std::tanh (for |x| ≥ 22, where it rounds to ±1, std::tanh itself); NaN in, NaN out.

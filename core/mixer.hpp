@@ -32,6 +32,10 @@ class Mixer {
   [[nodiscard]] Eigen::Vector4d Allocate(const Wrench& wrench) const;
 
   [[nodiscard]] const Eigen::Matrix4d& matrix() const { return forward_; }
+  /// The exact inverse, columns per unit of F, τ_x, τ_y, τ_z (what Allocate starts from).
+  [[nodiscard]] const Eigen::Matrix4d& inverse() const { return inverse_; }
+  [[nodiscard]] double speed_squared_min() const { return speed_squared_min_; }
+  [[nodiscard]] double speed_squared_max() const { return speed_squared_max_; }
   [[nodiscard]] bool IsInvertible() const;
   [[nodiscard]] double ConditionNumber() const;
 

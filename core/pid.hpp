@@ -19,6 +19,20 @@ struct PidLimits {
   double output_limit = 1e3;              ///< |u| ≤ this (output units)
 };
 
+/// One step of the PID law with its memory passed in (shared by Pid and the lane controllers, so both do
+/// the same operations): u = Kp·e + I − Kd·D(measurement), e = setpoint − measurement; `alpha` = dt·N/(1 + dt·N).
+inline double PidStep(const PidGains& gains, const PidLimits& limits, double dt_s, double inverse_dt, double alpha,
+                      double& integral, double& derivative, double& previous_measurement, double setpoint,
+                      double measurement) {
+  const double error = setpoint - measurement;
+  integral = std::clamp(integral + gains.ki * error * dt_s, -limits.integrator_limit, limits.integrator_limit);
+  const double raw_rate = (measurement - previous_measurement) * inverse_dt;
+  derivative += alpha * (raw_rate - derivative);
+  previous_measurement = measurement;
+  const double u = gains.kp * error + integral - gains.kd * derivative;
+  return std::clamp(u, -limits.output_limit, limits.output_limit);
+}
+
 class Pid {
  public:
   Pid() = default;
@@ -31,14 +45,14 @@ class Pid {
       previous_measurement_ = measurement;
       first_ = false;
     }
-    const double error = setpoint - measurement;
-    integral_ = std::clamp(integral_ + gains_.ki * error * dt_s_, -limits_.integrator_limit, limits_.integrator_limit);
-    const double raw_rate = (measurement - previous_measurement_) * inverse_dt_;
-    derivative_ += alpha_ * (raw_rate - derivative_);
-    previous_measurement_ = measurement;
-    const double u = gains_.kp * error + integral_ - gains_.kd * derivative_;
-    return std::clamp(u, -limits_.output_limit, limits_.output_limit);
+    return PidStep(gains_, limits_, dt_s_, inverse_dt_, alpha_, integral_, derivative_, previous_measurement_, setpoint,
+                   measurement);
   }
+  [[nodiscard]] const PidGains& gains() const { return gains_; }
+  [[nodiscard]] const PidLimits& limits() const { return limits_; }
+  [[nodiscard]] double dt_s() const { return dt_s_; }
+  [[nodiscard]] double inverse_dt() const { return inverse_dt_; }
+  [[nodiscard]] double alpha() const { return alpha_; }
   void Reset();
 
  private:

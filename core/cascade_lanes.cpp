@@ -1,0 +1,217 @@
+#include "core/cascade_lanes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/elementary_functions.hpp"
+
+namespace quadtune {
+namespace {
+
+// Each `for (v ...)` loop is over the lanes; GCC vectorises them (core/CMakeLists.txt: this file is compiled
+// without fused multiply-adds, sqrt errno or FP traps, none of which changes a value).
+
+// ZYX Euler angles of each lane, as EulerFromQuaternion (core/control_common).
+struct EulerLanes {
+  alignas(32) double roll[kLanes], pitch[kLanes], yaw[kLanes];
+  alignas(32) double sin_roll[kLanes], cos_roll[kLanes], sin_pitch[kLanes], cos_pitch[kLanes];
+  alignas(32) double sin_yaw[kLanes], cos_yaw[kLanes];
+};
+
+[[gnu::always_inline]] inline void EulerFromQuaternionLanes(const double (&q)[4][kLanes], EulerLanes& e) {
+  alignas(32) double r11[kLanes], r21[kLanes], r32[kLanes], r33[kLanes];
+  for (int v = 0; v < kLanes; ++v) {
+    const EulerRotationElements r = EulerElementsFromQuaternion(q[0][v], q[1][v], q[2][v], q[3][v]);
+    r11[v] = r.r11, r21[v] = r.r21, r32[v] = r.r32, r33[v] = r.r33;
+    e.sin_pitch[v] = r.sin_pitch, e.cos_pitch[v] = r.cos_pitch;
+  }
+  Atan2Lanes<kLanes>(r32, r33, e.roll);
+  Atan2Lanes<kLanes>(e.sin_pitch, e.cos_pitch, e.pitch);
+  Atan2Lanes<kLanes>(r21, r11, e.yaw);
+  for (int v = 0; v < kLanes; ++v) {
+    e.sin_roll[v] = r32[v] / e.cos_pitch[v];
+    e.cos_roll[v] = r33[v] / e.cos_pitch[v];
+    const double inv = 1.0 / std::sqrt(r11[v] * r11[v] + r21[v] * r21[v]);
+    e.sin_yaw[v] = r21[v] * inv;
+    e.cos_yaw[v] = r11[v] * inv;
+  }
+  for (int v = 0; v < kLanes; ++v) {
+    if (e.cos_pitch[v] > kGimbalLockCosPitch) continue;
+    const EulerAngles a = EulerFromQuaternion(Eigen::Vector4d(q[0][v], q[1][v], q[2][v], q[3][v]));
+    e.sin_roll[v] = a.sin_roll, e.cos_roll[v] = a.cos_roll, e.sin_yaw[v] = a.sin_yaw, e.cos_yaw[v] = a.cos_yaw;
+  }
+}
+
+}  // namespace
+
+void CascadeLanes::PidLanes::Configure(const Pid& pid) {
+  gains = pid.gains();
+  limits = pid.limits();
+  dt_s = pid.dt_s();
+  inverse_dt = pid.inverse_dt();
+  alpha = pid.alpha();
+}
+
+[[gnu::always_inline]] inline void CascadeLanes::PidLanes::Update(const double (&setpoint)[kLanes],
+                                                                  const double (&measurement)[kLanes], bool first,
+                                                                  double (&output)[kLanes]) {
+  if (first) for (int v = 0; v < kLanes; ++v) previous_measurement[v] = measurement[v];
+  for (int v = 0; v < kLanes; ++v) {
+    // + 0.0: the (zero) loop injection CascadeController adds to the output, which turns −0 into +0.
+    output[v] = PidStep(gains, limits, dt_s, inverse_dt, alpha, integral[v], derivative[v], previous_measurement[v],
+                        setpoint[v], measurement[v]) +
+                0.0;
+  }
+}
+
+void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[lane] = previous_measurement[lane] = 0.0; }
+
+CascadeLanes::CascadeLanes(const Airframe& controller_model, const CascadeParams& params)
+    : params_((ValidateFields(params), params)), schedule_(params.loop_rates_hz) {
+  if (!Supports(params)) {
+    throw std::invalid_argument("CascadeLanes: velocity_pid.thrust_form must be paper_eq20, not " +
+                                std::string(ThrustFormName(params.velocity.thrust_form)));
+  }
+  const double dt_velocity = 1.0 / params.loop_rates_hz.position_hz, dt_rate = 1.0 / params.loop_rates_hz.rate_hz;
+  const PidGains* velocity_gains[] = {&params.velocity.x, &params.velocity.y, &params.velocity.z};
+  const PidGains* rate_gains[] = {&params.rate_roll, &params.rate_pitch, &params.rate_yaw};
+  for (int i = 0; i < 3; ++i) {
+    velocity_pid_[i].Configure(Pid(*velocity_gains[i], params.velocity.limits, dt_velocity));
+    rate_pid_[i].Configure(Pid(*rate_gains[i], params.rate_limits, dt_rate));
+  }
+  for (int lane = 0; lane < kLanes; ++lane) SetLaneAirframe(lane, controller_model);
+  Reset();
+}
+
+void CascadeLanes::SetLaneAirframe(int lane, const Airframe& a) {
+  airframes_[lane] = &a;
+  const Mixer& mixer = mixers_[lane].emplace(a);
+  mass_kg_[lane] = a.mass_kg;
+  gravity_m_s2_[lane] = a.gravity_m_s2;
+  max_thrust_N_[lane] = 4.0 * a.thrust_coefficient_N_per_rad2_s2 * a.motor.speed_max_rad_s * a.motor.speed_max_rad_s;
+  for (int i = 0; i < 3; ++i) inertia_kg_m2_[i][lane] = a.inertia_kg_m2[i];
+  rotor_inertia_kg_m2_[lane] = a.rotor_inertia_kg_m2;
+  for (int r = 0; r < 4; ++r) spin_[r][lane] = a.rotors[r].spin_direction;
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r) inverse_mixer_[c][r][lane] = mixer.inverse()(r, c);
+  }
+  speed_squared_min_[lane] = mixer.speed_squared_min();
+  speed_squared_max_[lane] = mixer.speed_squared_max();
+}
+
+void CascadeLanes::Reset() {
+  tick_ = 0;
+  velocity_first_ = rate_first_ = true;
+  for (int lane = 0; lane < kLanes; ++lane) ParkLane(lane);
+}
+
+void CascadeLanes::ParkLane(int lane) {
+  for (int i = 0; i < 3; ++i) {
+    velocity_pid_[i].ClearLane(lane);
+    rate_pid_[i].ClearLane(lane);
+    rate_sp_B_rad_s_[i][lane] = 0.0;
+  }
+  thrust_N_[lane] = roll_sp_rad_[lane] = pitch_sp_rad_[lane] = 0.0;
+  for (int r = 0; r < 4; ++r) last_command_rad_s_[r][lane] = airframes_[lane]->HoverSpeed();
+}
+
+// The attitude loop, and the position and velocity loops when due (CascadeController::Update's outer part,
+// thrust_form paper_eq20): ThrustAndTiltFromAcceleration, AttitudeError, BodyRatesFromEulerRates.
+[[gnu::always_inline]] inline void CascadeLanes::Attitude(const LaneStates& s, const Setpoint (&sp)[kLanes], bool position_due) {
+  EulerLanes e;
+  EulerFromQuaternionLanes(s.attitude_WB, e);
+  if (position_due) {
+    alignas(32) double velocity_sp[3][kLanes], u[3][kLanes];
+    for (int a = 0; a < 3; ++a) {
+      const double gain = params_.position_p_1_s[a];
+      for (int v = 0; v < kLanes; ++v) velocity_sp[a][v] = gain * (sp[v].position_W_m[a] - s.position_W_m[a][v]);
+    }
+    for (int a = 0; a < 3; ++a) velocity_pid_[a].Update(velocity_sp[a], s.velocity_W_m_s[a], velocity_first_, u[a]);
+    velocity_first_ = false;
+    const double tilt_limit = params_.velocity.tilt_limit_rad;
+    alignas(32) double forward[kLanes], lateral[kLanes], vertical[kLanes], horizontal[kLanes];
+    for (int v = 0; v < kLanes; ++v) {
+      const double g = gravity_m_s2_[v];
+      const double tilt_cosine = std::max(e.cos_roll[v] * e.cos_pitch[v], 0.5);
+      thrust_N_[v] = std::clamp(mass_kg_[v] * (g + u[2][v]) / tilt_cosine, 0.0, max_thrust_N_[v]);
+      // TiltOfThrustAxis of (u_x, u_y, u_z + g).
+      const double sy = e.sin_yaw[v], cy = e.cos_yaw[v];
+      forward[v] = u[0][v] * cy + u[1][v] * sy;
+      lateral[v] = u[0][v] * sy - u[1][v] * cy;
+      vertical[v] = u[2][v] + g;
+      horizontal[v] = std::sqrt(forward[v] * forward[v] + vertical[v] * vertical[v]);
+    }
+    Atan2Lanes<kLanes>(forward, vertical, pitch_sp_rad_);
+    Atan2Lanes<kLanes>(lateral, horizontal, roll_sp_rad_);
+    for (int v = 0; v < kLanes; ++v) {
+      pitch_sp_rad_[v] = std::clamp(pitch_sp_rad_[v], -tilt_limit, tilt_limit);
+      roll_sp_rad_[v] = std::clamp(roll_sp_rad_[v], -tilt_limit, tilt_limit);
+    }
+  }
+  const Eigen::Vector3d& gain = params_.attitude_p_1_s;
+  alignas(32) double yaw_error[kLanes];
+  for (int v = 0; v < kLanes; ++v) yaw_error[v] = sp[v].yaw_rad - e.yaw[v];
+  for (int v = 0; v < kLanes; ++v) {
+    if (!(yaw_error[v] > -M_PI && yaw_error[v] <= M_PI)) yaw_error[v] = WrapAngle(yaw_error[v]);
+  }
+  for (int v = 0; v < kLanes; ++v) {
+    const double roll_rate = gain[0] * (roll_sp_rad_[v] - e.roll[v]);
+    const double pitch_rate = gain[1] * (pitch_sp_rad_[v] - e.pitch[v]);
+    const double yaw_rate = gain[2] * yaw_error[v];
+    rate_sp_B_rad_s_[0][v] = roll_rate - e.sin_pitch[v] * yaw_rate;
+    rate_sp_B_rad_s_[1][v] = e.cos_roll[v] * pitch_rate + e.sin_roll[v] * e.cos_pitch[v] * yaw_rate;
+    rate_sp_B_rad_s_[2][v] = -e.sin_roll[v] * pitch_rate + e.cos_roll[v] * e.cos_pitch[v] * yaw_rate;
+  }
+}
+
+// Corrected Eq. 20 (TorqueFromAngularAcceleration with the last command's gyroscopic term) and
+// Mixer::Allocate: the exact inverse where it fits the speed limits, Mixer::Allocate itself where not.
+[[gnu::always_inline]] inline void CascadeLanes::Actuate(const LaneStates& s, double (&command)[4][kLanes]) {
+  alignas(32) double u[3][kLanes];
+  for (int a = 0; a < 3; ++a) rate_pid_[a].Update(rate_sp_B_rad_s_[a], s.rate_B_rad_s[a], rate_first_, u[a]);
+  rate_first_ = false;
+  alignas(32) double torque[3][kLanes], squared[4][kLanes];
+  alignas(32) bool fits[kLanes];
+  for (int v = 0; v < kLanes; ++v) {
+    double net_speed = 0.0;
+    for (int r = 0; r < 4; ++r) net_speed += spin_[r][v] * last_command_rad_s_[r][v];
+    const double h = rotor_inertia_kg_m2_[v] * net_speed;
+    const double jx = inertia_kg_m2_[0][v], jy = inertia_kg_m2_[1][v], jz = inertia_kg_m2_[2][v];
+    const double p = s.rate_B_rad_s[0][v], q = s.rate_B_rad_s[1][v], r = s.rate_B_rad_s[2][v];
+    torque[0][v] = jx * u[0][v] - q * r * (jy - jz) + h * q;
+    torque[1][v] = jy * u[1][v] - r * p * (jz - jx) - h * p;
+    torque[2][v] = jz * u[2][v] - p * q * (jx - jy);
+    bool in_range = true;
+    for (int i = 0; i < 4; ++i) {
+      const double thrust_part = inverse_mixer_[0][i][v] * thrust_N_[v];
+      const double roll_pitch = inverse_mixer_[1][i][v] * torque[0][v] + inverse_mixer_[2][i][v] * torque[1][v];
+      squared[i][v] = thrust_part + roll_pitch + inverse_mixer_[3][i][v] * torque[2][v];
+      in_range = in_range & (squared[i][v] >= speed_squared_min_[v]) & (squared[i][v] <= speed_squared_max_[v]);
+    }
+    fits[v] = in_range;
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (int v = 0; v < kLanes; ++v) last_command_rad_s_[i][v] = std::sqrt(squared[i][v]);
+  }
+  for (int v = 0; v < kLanes; ++v) {
+    if (fits[v]) continue;
+    const Eigen::Vector4d speed =
+        mixers_[v]->Allocate({thrust_N_[v], Eigen::Vector3d(torque[0][v], torque[1][v], torque[2][v])});
+    for (int i = 0; i < 4; ++i) last_command_rad_s_[i][v] = speed[i];
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (int v = 0; v < kLanes; ++v) command[i][v] = last_command_rad_s_[i][v];
+  }
+}
+
+// Compiled for AVX2 and for the baseline (GCC picks one by the CPU at load time); AVX2 without FMA.
+__attribute__((target_clones("avx2", "default"))) void CascadeLanes::Update(const LaneStates& measured, const Setpoint (&setpoints)[kLanes],
+                          double (&command_rad_s)[4][kLanes]) {
+  if (schedule_.AttitudeDue(tick_)) Attitude(measured, setpoints, schedule_.PositionDue(tick_));
+  Actuate(measured, command_rad_s);
+  ++tick_;
+}
+
+
+}  // namespace quadtune

@@ -1,0 +1,80 @@
+// The cascade PID of core/cascade_controller for kLanes vehicles at once, one per SIMD lane, in the paper
+// form (velocity_pid.thrust_form paper_eq20): the same operations in the same order as
+// CascadeController::Update, so every lane's commands are bit-identical to a CascadeController's for that
+// lane's airframe (tests/core/cascade_lanes_test.cpp flies both). The lanes share the gains and the loop
+// schedule (the runs of one evaluation of the objective), each has its own controller model (spread
+// airframes). Rare branches (libm's atan2 on an axis, gimbal lock, angle wrapping, the mixer's
+// desaturation) are taken lane by lane with the scalar code itself. Why lanes: see core/plant_lanes.hpp.
+#pragma once
+
+#include <optional>
+
+#include "core/airframe.hpp"
+#include "core/cascade_controller.hpp"
+#include "core/control_common.hpp"
+#include "core/mixer.hpp"
+#include "core/plant_lanes.hpp"
+
+namespace quadtune {
+
+class CascadeLanes {
+ public:
+  /// True for the form the lanes implement (velocity_pid.thrust_form paper_eq20).
+  static bool Supports(const CascadeParams& params) { return params.velocity.thrust_form == ThrustForm::kPaperEq20; }
+
+  /// Every lane is built for `controller_model` (which must outlive this, as every airframe given to
+  /// SetLaneAirframe). Throws std::invalid_argument as CascadeController does, or for another thrust form.
+  CascadeLanes(const Airframe& controller_model, const CascadeParams& params);
+
+  /// Lane `lane`'s controller is built for `controller_model`; then call Reset().
+  void SetLaneAirframe(int lane, const Airframe& controller_model);
+  /// All lanes as after CascadeController::Reset().
+  void Reset();
+  /// Clears lane `lane`'s memory (integrators, filters, setpoints; last command at hover) without touching
+  /// the other lanes. The schedule stays shared, so the lane no longer matches a fresh controller: for a
+  /// lane whose run has ended and that only has to stay finite.
+  void ParkLane(int lane);
+
+  /// CascadeController::Update (without loop injection) for every lane: `measured` the states the
+  /// controllers see, `setpoints` one per lane; writes `command_rad_s[rotor][lane]`.
+  void Update(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], double (&command_rad_s)[4][kLanes]);
+
+  [[nodiscard]] double update_rate_hz() const { return params_.loop_rates_hz.rate_hz; }
+
+ private:
+  // One PID law for all lanes (gains and step shared) with a memory per lane.
+  struct PidLanes {
+    PidGains gains;
+    PidLimits limits;
+    double dt_s = 0.0, inverse_dt = 0.0, alpha = 0.0;
+    alignas(32) double integral[kLanes] = {}, derivative[kLanes] = {}, previous_measurement[kLanes] = {};
+    void Configure(const Pid& pid);
+    /// Pid::Update of every lane (`first`: the first call since Reset) plus the zero loop injection.
+    void Update(const double (&setpoint)[kLanes], const double (&measurement)[kLanes], bool first,
+                double (&output)[kLanes]);
+    void ClearLane(int lane);
+  };
+  void Attitude(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], bool position_due);
+  void Actuate(const LaneStates& measured, double (&command_rad_s)[4][kLanes]);
+
+  CascadeParams params_;
+  CascadeSchedule schedule_;
+  long tick_ = 0;
+  PidLanes velocity_pid_[3], rate_pid_[3];
+  bool velocity_first_ = true, rate_first_ = true;  // no derivative kick on the first call (Pid::Update)
+
+  // Per-lane constants of the controller model.
+  const Airframe* airframes_[kLanes] = {};
+  std::optional<Mixer> mixers_[kLanes];
+  alignas(32) double mass_kg_[kLanes] = {}, gravity_m_s2_[kLanes] = {}, max_thrust_N_[kLanes] = {};
+  alignas(32) double inertia_kg_m2_[3][kLanes] = {}, rotor_inertia_kg_m2_[kLanes] = {}, spin_[4][kLanes] = {};
+  alignas(32) double inverse_mixer_[4][4][kLanes] = {};  // [wrench column][rotor][lane]
+  alignas(32) double speed_squared_min_[kLanes] = {}, speed_squared_max_[kLanes] = {};
+
+  // Per-lane memory: the held outer-loop outputs and the last command (for Eq. 20's gyroscopic term).
+  alignas(32) double thrust_N_[kLanes] = {}, roll_sp_rad_[kLanes] = {}, pitch_sp_rad_[kLanes] = {};
+  alignas(32) double rate_sp_B_rad_s_[3][kLanes] = {};
+  alignas(32) double last_command_rad_s_[4][kLanes] = {};
+};
+
+}  // namespace quadtune
