@@ -16,12 +16,11 @@ Eigen::Matrix3d RotationFromQuaternion(const Eigen::Vector4d& q) {
   return R;
 }
 
-Plant::Plant(const Airframe& airframe, double step_s)
-    : airframe_(airframe), mixer_(airframe), step_s_(step_s) {
+MotorTiming::MotorTiming(const MotorModel& motor, double step_s) : step_s_(step_s) {
   if (!(step_s > 0.0 && std::isfinite(step_s))) {
     throw std::invalid_argument("physics step: expected a positive step in seconds");
   }
-  const double delay_in_steps = airframe.motor.delay_s / step_s;
+  const double delay_in_steps = motor.delay_s / step_s;
   delay_steps_ = static_cast<int>(std::floor(delay_in_steps));
   delay_fraction_ = delay_in_steps - delay_steps_;
   // τ read from a file is rarely an exact multiple in binary: treat near-integers as integers.
@@ -31,8 +30,20 @@ Plant::Plant(const Airframe& airframe, double step_s)
   } else if (delay_fraction_ < 1e-9) {
     delay_fraction_ = 0.0;
   }
-  command_history_.assign(static_cast<std::size_t>(delay_steps_) + 2, Eigen::Vector4d::Zero());
+  ideal_ = motor.time_constant_s <= 0.0;
+  if (!ideal_) {
+    const double constants[2] = {motor.time_constant_s, motor.FallTimeConstant()};
+    const double h = step_s, fh = delay_fraction_ * step_s;
+    for (int i = 0; i < 2; ++i) {
+      const double T = constants[i];
+      decay_[i] = {std::exp(-fh / T), std::exp(-0.5 * h / T), std::exp(-std::max(0.5 * h - fh, 0.0) / T),
+                   std::exp(-(h - fh) / T)};
+    }
+  }
+}
 
+Plant::Plant(const Airframe& airframe, double step_s)
+    : airframe_(airframe), mixer_(airframe), step_s_(step_s), motor_timing_(airframe.motor, step_s) {
   for (int r = 0; r < 3; ++r) {
     for (int i = 0; i < 4; ++i) torque_from_speed_squared_[r][i] = mixer_.matrix()(r + 1, i);
   }
@@ -45,24 +56,13 @@ Plant::Plant(const Airframe& airframe, double step_s)
   rotor_inertia_ = airframe.rotor_inertia_kg_m2;
   has_drag_ = airframe.aero.HasDrag();
   inverse_four_hover_speed_ = 1.0 / (4.0 * airframe.HoverSpeed());
-  ideal_motors_ = airframe.motor.time_constant_s <= 0.0;
-  if (!ideal_motors_) {
-    const double constants[2] = {airframe.motor.time_constant_s, airframe.motor.FallTimeConstant()};
-    const double h = step_s, fh = delay_fraction_ * step_s;
-    for (int i = 0; i < 2; ++i) {
-      const double T = constants[i];
-      decay_[i] = {std::exp(-fh / T), std::exp(-0.5 * h / T), std::exp(-std::max(0.5 * h - fh, 0.0) / T),
-                   std::exp(-(h - fh) / T)};
-    }
-  }
   ResetToHover(Eigen::Vector3d::Zero());
 }
 
 void Plant::Reset(const PlantState& state) {
   state_ = state;
-  std::fill(command_history_.begin(), command_history_.end(), state.rotor_speed_rad_s);
+  command_history_.Reset(motor_timing_.delay_steps(), state.rotor_speed_rad_s);
   delayed_command_ = state.rotor_speed_rad_s;
-  head_ = 0;
   steps_ = 0;
 }
 
@@ -71,21 +71,6 @@ void Plant::ResetToHover(const Eigen::Vector3d& position_W_m) {
   hover.position_W_m = position_W_m;
   hover.rotor_speed_rad_s.setConstant(airframe_.HoverSpeed());
   Reset(hover);
-}
-
-double Plant::MotorSpeedAt(bool at_end, double start, double older, double newer) const {
-  // First piece: s ∈ [0, f·h) under `older`; second piece: s ∈ [f·h, h) under `newer`. On each piece
-  // Ω(s) = c + (Ω(s0) − c)·e^(−(s − s0)/T), with T the rise or fall constant (the sign of Ω − c cannot
-  // change within a piece).
-  const double fh = delay_fraction_ * step_s_;
-  auto decays = [&](double speed, double command) -> const Decays& { return decay_[speed > command ? 1 : 0]; };
-  if (!at_end && fh >= 0.5 * step_s_) {  // mid-step is still on the first piece
-    return older + (start - older) * decays(start, older).to_half;
-  }
-  double at_switch = start;
-  if (fh > 0.0) at_switch = older + (start - older) * decays(start, older).to_switch;
-  const Decays& d = decays(at_switch, newer);
-  return newer + (at_switch - newer) * (at_end ? d.switch_to_end : (fh > 0.0 ? d.switch_to_half : d.to_half));
 }
 
 [[gnu::always_inline]] inline Plant::RotorForcing Plant::Forcing(const double* __restrict speed) const {
@@ -159,15 +144,10 @@ void Plant::AddDrag(const double* x, const RotorForcing& f, double* dx) const {
 
 void Plant::Step(const Eigen::Vector4d& speed_command_rad_s, const Disturbance& disturbance) {
   const MotorModel& motor = airframe_.motor;
-  const std::size_t history = command_history_.size();  // delay_steps_ + 2
-  head_ = head_ + 1 == history ? 0 : head_ + 1;
-  command_history_[head_] =
-      speed_command_rad_s.cwiseMax(motor.speed_min_rad_s).cwiseMin(motor.speed_max_rad_s);
-  const std::size_t newer_index = head_ >= static_cast<std::size_t>(delay_steps_) ? head_ - delay_steps_
-                                                                                  : head_ + history - delay_steps_;
-  const Eigen::Vector4d& newer = command_history_[newer_index];
-  const Eigen::Vector4d& older = delay_fraction_ > 0.0 ? command_history_[newer_index == 0 ? history - 1 : newer_index - 1]
-                                                       : newer;
+  command_history_.Push(speed_command_rad_s.cwiseMax(motor.speed_min_rad_s).cwiseMin(motor.speed_max_rad_s));
+  const double delay_fraction = motor_timing_.delay_fraction();
+  const Eigen::Vector4d& newer = command_history_.Newer();
+  const Eigen::Vector4d& older = delay_fraction > 0.0 ? command_history_.Older() : newer;
   delayed_command_ = newer;
   disturbance_ = disturbance;
   for (int i = 0; i < 3; ++i) external_acceleration_[i] = disturbance.force_W_N[i] / airframe_.mass_kg;
@@ -175,19 +155,11 @@ void Plant::Step(const Eigen::Vector4d& speed_command_rad_s, const Disturbance& 
   // Rotor speeds at the RK4 stage times t, t + h/2, t + h from the exact motor solution.
   double speed_start[4], speed_half[4], speed_end[4];
   for (int i = 0; i < 4; ++i) {
-    if (ideal_motors_) {  // Ω = Ω_cmd(t − τ): the delayed command itself, piece by piece
-      speed_start[i] = older[i];
-      speed_half[i] = delay_fraction_ >= 0.5 ? older[i] : newer[i];
-      speed_end[i] = newer[i];
-      continue;
-    }
-    const double start = state_.rotor_speed_rad_s[i];
-    speed_start[i] = start;
-    speed_half[i] = MotorSpeedAt(false, start, older[i], newer[i]);
-    speed_end[i] = MotorSpeedAt(true, start, older[i], newer[i]);
+    motor_timing_.StageSpeeds(state_.rotor_speed_rad_s[i], older[i], newer[i], speed_start[i], speed_half[i],
+                              speed_end[i]);
   }
   // Ideal motors with a whole-step delay hold one speed over the step: one forcing serves all stages.
-  const bool constant_speed = ideal_motors_ && delay_fraction_ == 0.0;
+  const bool constant_speed = motor_timing_.ideal() && delay_fraction == 0.0;
   const RotorForcing f_start = Forcing(speed_start);
   const RotorForcing f_half = constant_speed ? f_start : Forcing(speed_half);
   const RotorForcing f_end = constant_speed ? f_start : Forcing(speed_end);

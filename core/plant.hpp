@@ -36,6 +36,96 @@ struct Disturbance {
   Eigen::Vector3d torque_B_Nm = Eigen::Vector3d::Zero();
 };
 
+/// The motor model over one fixed step, shared by Plant and PlantLanes: the delay τ split into whole
+/// steps and a fraction of a step, and the exact lag solution read at the RK4 stage times.
+class MotorTiming {
+ public:
+  MotorTiming() = default;  // ideal motors, no delay
+  MotorTiming(const MotorModel& motor, double step_s);
+
+  /// τ = (delay_steps() + delay_fraction())·step.
+  [[nodiscard]] int delay_steps() const { return delay_steps_; }
+  [[nodiscard]] double delay_fraction() const { return delay_fraction_; }
+  [[nodiscard]] bool ideal() const { return ideal_; }
+
+  /// One rotor's speeds at the stage times t, t + h/2, t + h from `start` (its speed at t). Over the
+  /// step the delayed zero-order-hold command is `older` for the first delay_fraction() of the step and
+  /// `newer` after it; the motor lag is solved exactly on both pieces, so the delay is exact for any τ.
+  void StageSpeeds(double start, double older, double newer, double& at_start, double& at_half,
+                   double& at_end) const {
+    if (ideal_) {  // Ω = Ω_cmd(t − τ): the delayed command itself, piece by piece
+      at_start = older;
+      at_half = delay_fraction_ >= 0.5 ? older : newer;
+      at_end = newer;
+      return;
+    }
+    at_start = start;
+    at_half = SpeedAt(false, start, older, newer);
+    at_end = SpeedAt(true, start, older, newer);
+  }
+
+ private:
+  /// Rotor speed at `s` ∈ {step/2, step} into the step, from `start` under the piecewise command.
+  [[nodiscard]] double SpeedAt(bool at_end, double start, double older, double newer) const {
+    // First piece: s ∈ [0, f·h) under `older`; second piece: s ∈ [f·h, h) under `newer`. On each piece
+    // Ω(s) = c + (Ω(s0) − c)·e^(−(s − s0)/T), with T the rise or fall constant (the sign of Ω − c
+    // cannot change within a piece).
+    const double fh = delay_fraction_ * step_s_;
+    auto decays = [&](double speed, double command) -> const Decays& { return decay_[speed > command ? 1 : 0]; };
+    if (!at_end && fh >= 0.5 * step_s_) {  // mid-step is still on the first piece
+      return older + (start - older) * decays(start, older).to_half;
+    }
+    double at_switch = start;
+    if (fh > 0.0) at_switch = older + (start - older) * decays(start, older).to_switch;
+    const Decays& d = decays(at_switch, newer);
+    return newer + (at_switch - newer) * (at_end ? d.switch_to_end : (fh > 0.0 ? d.switch_to_half : d.to_half));
+  }
+
+  // e^(−s/T) for the durations the stage times need, for rising [0] and falling [1] speed.
+  struct Decays {
+    double to_switch;         // s = f·h (the command switch within the step)
+    double to_half;           // s = h/2 from the start
+    double switch_to_half;    // h/2 − f·h (when the switch comes before mid-step)
+    double switch_to_end;     // h − f·h
+  };
+  double step_s_ = 0.0;
+  int delay_steps_ = 0;
+  double delay_fraction_ = 0.0;
+  bool ideal_ = true;
+  Decays decay_[2] = {};
+};
+
+/// The clamped rotor commands of the last delay_steps + 2 steps (ring buffer, newest at the head),
+/// shared by Plant and PlantLanes.
+class CommandDelayLine {
+ public:
+  /// Fills the line with `command` (the command that held before t = 0).
+  void Reset(int delay_steps, const Eigen::Vector4d& command) {
+    delay_steps_ = static_cast<std::size_t>(delay_steps);
+    history_.assign(delay_steps_ + 2, command);
+    head_ = 0;
+    newer_index_ = 0;
+  }
+  /// Stores the command issued now; Newer() is then the one issued delay_steps ago and Older() the one
+  /// issued a step before that.
+  void Push(const Eigen::Vector4d& command) {
+    const std::size_t history = history_.size();
+    head_ = head_ + 1 == history ? 0 : head_ + 1;
+    history_[head_] = command;
+    newer_index_ = head_ >= delay_steps_ ? head_ - delay_steps_ : head_ + history - delay_steps_;
+  }
+  [[nodiscard]] const Eigen::Vector4d& Newer() const { return history_[newer_index_]; }
+  [[nodiscard]] const Eigen::Vector4d& Older() const {
+    return history_[newer_index_ == 0 ? history_.size() - 1 : newer_index_ - 1];
+  }
+
+ private:
+  std::vector<Eigen::Vector4d> history_;
+  std::size_t head_ = 0;
+  std::size_t newer_index_ = 0;
+  std::size_t delay_steps_ = 0;
+};
+
 /// Rotation matrix body→world of paper Eq. 1 (= Rz(ψ)·Ry(θ)·Rx(φ)) from a unit quaternion (w, x, y, z).
 Eigen::Matrix3d RotationFromQuaternion(const Eigen::Vector4d& q);
 
@@ -66,8 +156,6 @@ class Plant {
   using Vector17 = Eigen::Matrix<double, 17, 1>;
 
  private:
-  /// Rotor speed at `s` ∈ {step/2, step} into the step, from `start` under the piecewise command.
-  [[nodiscard]] double MotorSpeedAt(bool at_end, double start, double older, double newer) const;
   /// What the rotors do to the rigid body at one instant: specific thrust, torque, J_r·Ω_r.
   struct RotorForcing {
     double specific_thrust_m_s2;
@@ -84,28 +172,14 @@ class Plant {
   const Airframe& airframe_;
   Mixer mixer_;
   double step_s_;
-  // Delay τ = (delay_steps_ + delay_fraction_)·step. Over one step the delayed zero-order-hold command
-  // is the older sample for the first delay_fraction_ of the step and the newer one after it; the motor
-  // lag is solved exactly on both pieces, so the delay is exact for any τ.
-  int delay_steps_ = 0;
-  double delay_fraction_ = 0.0;
-  std::vector<Eigen::Vector4d> command_history_;  // ring buffer, newest at head_
-  std::size_t head_ = 0;
+  MotorTiming motor_timing_;
+  CommandDelayLine command_history_;
   // Constants of Derivative(), precomputed from the airframe.
   double torque_from_speed_squared_[3][4] = {};
   double spin_[4] = {};
   double inertia_[3] = {}, inverse_inertia_[3] = {};
   double thrust_over_mass_ = 0.0;  // c_T / m
   double rotor_inertia_ = 0.0;
-  // e^(−s/T) for the durations the stage times need, for rising [0] and falling [1] speed.
-  struct Decays {
-    double to_switch;         // s = f·h (the command switch within the step)
-    double to_half;           // s = h/2 from the start
-    double switch_to_half;    // h/2 − f·h (when the switch comes before mid-step)
-    double switch_to_end;     // h − f·h
-  };
-  Decays decay_[2] = {};
-  bool ideal_motors_ = true;
   Disturbance disturbance_{};  // of the current step
   double external_acceleration_[3] = {};
   bool has_drag_ = false;

@@ -8,6 +8,8 @@
 // independent vehicles interleaved operation by operation fill the idle slots (bench/README.md).
 #pragma once
 
+#include <cstdint>
+
 #include <Eigen/Core>
 
 #include "core/airframe.hpp"
@@ -53,10 +55,51 @@ class PlantLanes {
   [[nodiscard]] const Airframe& airframe(int lane) const { return *airframes_[lane]; }
 
  private:
-  // (The helper fills the private part: per-lane constants in [..][kLanes] arrays, per-lane delay lines.)
+  using Lanes13 = double[13][kLanes];  // the rigid-body states (p, v, q, ω) of every lane
+  /// As Plant::RotorForcing, per lane.
+  struct LaneForcing {
+    alignas(32) double specific_thrust_m_s2[kLanes];
+    alignas(32) double torque_B_Nm[3][kLanes];
+    alignas(32) double rotor_momentum[kLanes];
+    alignas(32) double rotor_drag_scale[kLanes];
+  };
+  void Forcing(const double (&speed_rad_s)[4][kLanes], LaneForcing& forcing) const;
+  /// As Plant::Derivative (with Plant::AddDrag in the lanes that have drag), every lane at once.
+  void Derivative(const Lanes13& x, const LaneForcing& forcing, Lanes13& dx) const;
+  void AddDrag(const Lanes13& x, const LaneForcing& forcing, Lanes13& dx) const;
+  /// The rigid-body step of all lanes from the rotor speeds at the three stage times (the hot loops).
+  void IntegrateLanes(const double (&speed_start)[4][kLanes], const double (&speed_half)[4][kLanes],
+                      const double (&speed_end)[4][kLanes]);
+
   double step_s_;
   const Airframe* airframes_[kLanes] = {};
   LaneStates states_{};
+  // Per lane, as Plant holds them: the motor timing and the delay line of clamped commands.
+  MotorTiming motor_timing_[kLanes];
+  CommandDelayLine command_history_[kLanes];
+  alignas(32) double delayed_command_[4][kLanes] = {};
+  // Constants of the derivative, per lane (as Plant's, [..][lane]).
+  alignas(32) double torque_from_speed_squared_[3][4][kLanes] = {};
+  alignas(32) double spin_[4][kLanes] = {};
+  alignas(32) double inertia_[3][kLanes] = {};
+  alignas(32) double inverse_inertia_[3][kLanes] = {};
+  alignas(32) double thrust_over_mass_[kLanes] = {};  // c_T / m
+  alignas(32) double rotor_inertia_[kLanes] = {};
+  alignas(32) double gravity_m_s2_[kLanes] = {};
+  alignas(32) double mass_kg_[kLanes] = {};
+  alignas(32) double inverse_four_hover_speed_[kLanes] = {};
+  // The AeroModel per lane; drag_mask_ is all ones where the lane has drag: a bitwise select keeps the
+  // drag arithmetic out of the other lanes.
+  alignas(32) std::uint64_t drag_mask_[kLanes] = {};
+  alignas(32) double linear_drag_xy_1_s_[kLanes] = {};
+  alignas(32) double linear_drag_z_1_s_[kLanes] = {};
+  alignas(32) double quadratic_drag_N_per_m2_s2_[kLanes] = {};
+  alignas(32) double centre_offset_m_[kLanes] = {};
+  bool any_drag_ = false;  // lets the drag loops be skipped when no lane has drag
+  // The disturbance of the current step, per lane.
+  alignas(32) double wind_velocity_W_m_s_[3][kLanes] = {};
+  alignas(32) double external_acceleration_[3][kLanes] = {};
+  alignas(32) double torque_B_Nm_[3][kLanes] = {};
 };
 
 }  // namespace quadtune

@@ -1,0 +1,251 @@
+// Every lane loop below repeats, per lane, the operations of Plant::Forcing, Derivative, AddDrag and
+// Step in their order (no reassociation: this file is compiled with -ffp-contract=off and without
+// FMA), so each lane is bit-identical to its Plant; core/CMakeLists.txt sets the flags.
+#include "core/plant_lanes.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+#include "core/mixer.hpp"
+
+namespace quadtune {
+namespace {
+
+// `if_set` where `mask` is all ones, `if_clear` where it is zero, bit for bit. A select, not "+ 0"
+// (which can turn −0 into +0); and one the vectoriser keeps as a blend, where a conditional
+// assignment becomes a conditional store that stops it.
+[[gnu::always_inline]] inline double SelectBits(std::uint64_t mask, double if_set, double if_clear) {
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(if_set) & mask) |
+                               (std::bit_cast<std::uint64_t>(if_clear) & ~mask));
+}
+
+}  // namespace
+
+PlantLanes::PlantLanes(const Airframe& airframe, double step_s) : step_s_(step_s) {
+  for (int v = 0; v < kLanes; ++v) ResetLaneToHover(v, airframe, Eigen::Vector3d::Zero());
+}
+
+void PlantLanes::ResetLane(int lane, const Airframe& airframe, const PlantState& state) {
+  const int v = lane;
+  airframes_[v] = &airframe;
+  motor_timing_[v] = MotorTiming(airframe.motor, step_s_);
+  const Mixer mixer(airframe);
+  for (int r = 0; r < 3; ++r) {
+    for (int i = 0; i < 4; ++i) torque_from_speed_squared_[r][i][v] = mixer.matrix()(r + 1, i);
+  }
+  for (int i = 0; i < 4; ++i) spin_[i][v] = airframe.rotors[i].spin_direction;
+  for (int i = 0; i < 3; ++i) {
+    inertia_[i][v] = airframe.inertia_kg_m2[i];
+    inverse_inertia_[i][v] = 1.0 / inertia_[i][v];
+  }
+  thrust_over_mass_[v] = airframe.thrust_coefficient_N_per_rad2_s2 / airframe.mass_kg;
+  rotor_inertia_[v] = airframe.rotor_inertia_kg_m2;
+  gravity_m_s2_[v] = airframe.gravity_m_s2;
+  mass_kg_[v] = airframe.mass_kg;
+  inverse_four_hover_speed_[v] = 1.0 / (4.0 * airframe.HoverSpeed());
+  const AeroModel& aero = airframe.aero;
+  drag_mask_[v] = aero.HasDrag() ? ~std::uint64_t{0} : 0;
+  linear_drag_xy_1_s_[v] = aero.linear_drag_xy_1_s;
+  linear_drag_z_1_s_[v] = aero.linear_drag_z_1_s;
+  quadratic_drag_N_per_m2_s2_[v] = aero.quadratic_drag_N_per_m2_s2;
+  centre_offset_m_[v] = aero.centre_offset_m;
+  any_drag_ = false;
+  for (int w = 0; w < kLanes; ++w) any_drag_ = any_drag_ || drag_mask_[w] != 0;
+
+  for (int i = 0; i < 3; ++i) {
+    states_.position_W_m[i][v] = state.position_W_m[i];
+    states_.velocity_W_m_s[i][v] = state.velocity_W_m_s[i];
+    states_.rate_B_rad_s[i][v] = state.rate_B_rad_s[i];
+  }
+  for (int i = 0; i < 4; ++i) {
+    states_.attitude_WB[i][v] = state.attitude_WB[i];
+    states_.rotor_speed_rad_s[i][v] = state.rotor_speed_rad_s[i];
+    delayed_command_[i][v] = state.rotor_speed_rad_s[i];
+  }
+  command_history_[v].Reset(motor_timing_[v].delay_steps(), state.rotor_speed_rad_s);
+}
+
+void PlantLanes::ResetLaneToHover(int lane, const Airframe& airframe, const Eigen::Vector3d& position_W_m) {
+  PlantState hover;
+  hover.position_W_m = position_W_m;
+  hover.rotor_speed_rad_s.setConstant(airframe.HoverSpeed());
+  ResetLane(lane, airframe, hover);
+}
+
+PlantState PlantLanes::LaneState(int lane) const {
+  PlantState s;
+  for (int i = 0; i < 3; ++i) {
+    s.position_W_m[i] = states_.position_W_m[i][lane];
+    s.velocity_W_m_s[i] = states_.velocity_W_m_s[i][lane];
+    s.rate_B_rad_s[i] = states_.rate_B_rad_s[i][lane];
+  }
+  for (int i = 0; i < 4; ++i) {
+    s.attitude_WB[i] = states_.attitude_WB[i][lane];
+    s.rotor_speed_rad_s[i] = states_.rotor_speed_rad_s[i][lane];
+  }
+  return s;
+}
+
+Eigen::Vector4d PlantLanes::DelayedCommand(int lane) const {
+  return {delayed_command_[0][lane], delayed_command_[1][lane], delayed_command_[2][lane], delayed_command_[3][lane]};
+}
+
+void PlantLanes::Step(const double (&speed_command_rad_s)[4][kLanes], const Disturbance* disturbances) {
+  // The per-lane, branchy part (delay line, motor lag), as Plant::Step.
+  alignas(32) double speed_start[4][kLanes], speed_half[4][kLanes], speed_end[4][kLanes];
+  for (int v = 0; v < kLanes; ++v) {
+    const MotorModel& motor = airframes_[v]->motor;
+    const MotorTiming& timing = motor_timing_[v];
+    CommandDelayLine& line = command_history_[v];
+    const Eigen::Vector4d command(speed_command_rad_s[0][v], speed_command_rad_s[1][v], speed_command_rad_s[2][v],
+                                  speed_command_rad_s[3][v]);
+    line.Push(command.cwiseMax(motor.speed_min_rad_s).cwiseMin(motor.speed_max_rad_s));
+    const Eigen::Vector4d& newer = line.Newer();
+    const Eigen::Vector4d& older = timing.delay_fraction() > 0.0 ? line.Older() : newer;
+    for (int i = 0; i < 4; ++i) {
+      delayed_command_[i][v] = newer[i];
+      timing.StageSpeeds(states_.rotor_speed_rad_s[i][v], older[i], newer[i], speed_start[i][v], speed_half[i][v],
+                         speed_end[i][v]);
+    }
+    const Disturbance disturbance = disturbances != nullptr ? disturbances[v] : Disturbance{};
+    for (int i = 0; i < 3; ++i) {
+      wind_velocity_W_m_s_[i][v] = disturbance.wind_velocity_W_m_s[i];
+      external_acceleration_[i][v] = disturbance.force_W_N[i] / mass_kg_[v];
+      torque_B_Nm_[i][v] = disturbance.torque_B_Nm[i];
+    }
+  }
+  IntegrateLanes(speed_start, speed_half, speed_end);
+}
+
+[[gnu::always_inline]] inline void PlantLanes::Forcing(const double (&speed)[4][kLanes], LaneForcing& f) const {
+  for (int v = 0; v < kLanes; ++v) {
+    double speed_squared[4];
+    double sum_squared = 0.0, net_speed = 0.0, sum_speed = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      speed_squared[i] = speed[i][v] * speed[i][v];
+      sum_squared += speed_squared[i];
+      net_speed += spin_[i][v] * speed[i][v];
+      sum_speed += speed[i][v];
+    }
+    f.specific_thrust_m_s2[v] = thrust_over_mass_[v] * sum_squared;
+    for (int k = 0; k < 3; ++k) {
+      const double(&row)[4][kLanes] = torque_from_speed_squared_[k];
+      f.torque_B_Nm[k][v] = row[0][v] * speed_squared[0] + row[1][v] * speed_squared[1] +
+                            row[2][v] * speed_squared[2] + row[3][v] * speed_squared[3] + torque_B_Nm_[k][v];
+    }
+    f.rotor_momentum[v] = rotor_inertia_[v] * net_speed;
+    f.rotor_drag_scale[v] = sum_speed * inverse_four_hover_speed_[v];
+  }
+}
+
+[[gnu::always_inline]] inline void PlantLanes::Derivative(const Lanes13& x, const LaneForcing& f, Lanes13& dx) const {
+  for (int v = 0; v < kLanes; ++v) {
+    const double qw = x[6][v], qx = x[7][v], qy = x[8][v], qz = x[9][v];
+    const double p = x[10][v], q = x[11][v], r = x[12][v];
+    const double a = f.specific_thrust_m_s2[v];
+    dx[0][v] = x[3][v];
+    dx[1][v] = x[4][v];
+    dx[2][v] = x[5][v];
+    dx[3][v] = a * 2.0 * (qx * qz + qw * qy) + external_acceleration_[0][v];
+    dx[4][v] = a * 2.0 * (qy * qz - qw * qx) + external_acceleration_[1][v];
+    dx[5][v] = a * (1.0 - 2.0 * (qx * qx + qy * qy)) + external_acceleration_[2][v] - gravity_m_s2_[v];
+    dx[6][v] = 0.5 * (-qx * p - qy * q - qz * r);
+    dx[7][v] = 0.5 * (qw * p + qy * r - qz * q);
+    dx[8][v] = 0.5 * (qw * q - qx * r + qz * p);
+    dx[9][v] = 0.5 * (qw * r + qx * q - qy * p);
+    const double jp = inertia_[0][v] * p, jq = inertia_[1][v] * q, jr = inertia_[2][v] * r;
+    const double h = f.rotor_momentum[v];
+    dx[10][v] = inverse_inertia_[0][v] * (f.torque_B_Nm[0][v] - (q * jr - r * jq) - h * q);
+    dx[11][v] = inverse_inertia_[1][v] * (f.torque_B_Nm[1][v] - (r * jp - p * jr) + h * p);
+    dx[12][v] = inverse_inertia_[2][v] * (f.torque_B_Nm[2][v] - (p * jq - q * jp));
+  }
+  if (any_drag_) AddDrag(x, f, dx);
+}
+
+[[gnu::always_inline]] inline void PlantLanes::AddDrag(const Lanes13& x, const LaneForcing& f, Lanes13& dx) const {
+  for (int v = 0; v < kLanes; ++v) {
+    // R_WB as RotationFromQuaternion builds it.
+    const double w = x[6][v], qx = x[7][v], qy = x[8][v], qz = x[9][v];
+    const double R[3][3] = {{1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - w * qz), 2.0 * (qx * qz + w * qy)},
+                            {2.0 * (qx * qy + w * qz), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - w * qx)},
+                            {2.0 * (qx * qz - w * qy), 2.0 * (qy * qz + w * qx), 1.0 - 2.0 * (qx * qx + qy * qy)}};
+    double air_W[3], air_B[3], force_B[3], force_W[3];
+    for (int i = 0; i < 3; ++i) air_W[i] = x[3 + i][v] - wind_velocity_W_m_s_[i][v];
+    for (int i = 0; i < 3; ++i) air_B[i] = R[0][i] * air_W[0] + R[1][i] * air_W[1] + R[2][i] * air_W[2];
+    const double m = mass_kg_[v];
+    const double scale = -m * f.rotor_drag_scale[v];
+    force_B[0] = scale * linear_drag_xy_1_s_[v] * air_B[0];
+    force_B[1] = scale * linear_drag_xy_1_s_[v] * air_B[1];
+    force_B[2] = scale * linear_drag_z_1_s_[v] * air_B[2];
+    const double air_speed = std::sqrt(air_W[0] * air_W[0] + air_W[1] * air_W[1] + air_W[2] * air_W[2]);
+    const double quadratic = quadratic_drag_N_per_m2_s2_[v] * air_speed;
+    for (int i = 0; i < 3; ++i) force_B[i] -= quadratic * air_B[i];
+    // R·F_B the way Eigen evaluates the 3×3 product in Plant::AddDrag: rows 0 and 1 as one packet
+    // ((a0 + a1) + a2), row 2 by its scalar reduction (a0 + (a1 + a2)).
+    for (int i = 0; i < 2; ++i) force_W[i] = R[i][0] * force_B[0] + R[i][1] * force_B[1] + R[i][2] * force_B[2];
+    force_W[2] = R[2][0] * force_B[0] + (R[2][1] * force_B[1] + R[2][2] * force_B[2]);
+    const std::uint64_t on = drag_mask_[v];
+    for (int i = 0; i < 3; ++i) dx[3 + i][v] = SelectBits(on, dx[3 + i][v] + force_W[i] / m, dx[3 + i][v]);
+    const double d = centre_offset_m_[v];
+    dx[10][v] = SelectBits(on, dx[10][v] + inverse_inertia_[0][v] * (-d * force_B[1]), dx[10][v]);
+    dx[11][v] = SelectBits(on, dx[11][v] + inverse_inertia_[1][v] * (d * force_B[0]), dx[11][v]);
+  }
+}
+
+// Compiled for AVX2 (without FMA) and the baseline, chosen at run time; both give the same bits.
+__attribute__((target_clones("avx2", "default"))) void PlantLanes::IntegrateLanes(
+    const double (&speed_start)[4][kLanes], const double (&speed_half)[4][kLanes],
+    const double (&speed_end)[4][kLanes]) {
+  LaneForcing f_start, f_half, f_end;
+  Forcing(speed_start, f_start);
+  Forcing(speed_half, f_half);
+  Forcing(speed_end, f_end);
+
+  constexpr int n = 13;
+  alignas(32) Lanes13 x, k1, k2, k3, k4, stage;
+  for (int v = 0; v < kLanes; ++v) {
+    for (int i = 0; i < 3; ++i) {
+      x[i][v] = states_.position_W_m[i][v];
+      x[3 + i][v] = states_.velocity_W_m_s[i][v];
+      x[10 + i][v] = states_.rate_B_rad_s[i][v];
+    }
+    for (int i = 0; i < 4; ++i) x[6 + i][v] = states_.attitude_WB[i][v];
+  }
+  const double h = step_s_;
+  Derivative(x, f_start, k1);
+  for (int i = 0; i < n; ++i) {
+    for (int v = 0; v < kLanes; ++v) stage[i][v] = x[i][v] + 0.5 * h * k1[i][v];
+  }
+  Derivative(stage, f_half, k2);
+  for (int i = 0; i < n; ++i) {
+    for (int v = 0; v < kLanes; ++v) stage[i][v] = x[i][v] + 0.5 * h * k2[i][v];
+  }
+  Derivative(stage, f_half, k3);
+  for (int i = 0; i < n; ++i) {
+    for (int v = 0; v < kLanes; ++v) stage[i][v] = x[i][v] + h * k3[i][v];
+  }
+  Derivative(stage, f_end, k4);
+  const double sixth = h / 6.0;
+  for (int i = 0; i < n; ++i) {
+    for (int v = 0; v < kLanes; ++v) x[i][v] += sixth * (k1[i][v] + 2.0 * k2[i][v] + 2.0 * k3[i][v] + k4[i][v]);
+  }
+  for (int v = 0; v < kLanes; ++v) {
+    const double inverse_norm =
+        1.0 / std::sqrt(x[6][v] * x[6][v] + x[7][v] * x[7][v] + x[8][v] * x[8][v] + x[9][v] * x[9][v]);
+    for (int i = 6; i < 10; ++i) x[i][v] *= inverse_norm;
+  }
+  for (int v = 0; v < kLanes; ++v) {
+    for (int i = 0; i < 3; ++i) {
+      states_.position_W_m[i][v] = x[i][v];
+      states_.velocity_W_m_s[i][v] = x[3 + i][v];
+      states_.rate_B_rad_s[i][v] = x[10 + i][v];
+    }
+    for (int i = 0; i < 4; ++i) {
+      states_.attitude_WB[i][v] = x[6 + i][v];
+      states_.rotor_speed_rad_s[i][v] = speed_end[i][v];
+    }
+  }
+}
+
+}  // namespace quadtune
