@@ -110,9 +110,8 @@ testing::AssertionResult SameBits(const PlantLanes& lanes, int lane, const Plant
   return testing::AssertionSuccess();
 }
 
-// Drives the lanes and their Plants over steps [from, to), comparing every lane listed in `compared`.
-void StepAndCompare(PlantLanes& lanes, std::array<std::optional<Plant>, kLanes>& plants, long from, long to,
-                    const std::array<bool, kLanes>& compared) {
+// Drives the lanes and their Plants over steps [from, to), comparing every lane after every step.
+void StepAndCompare(PlantLanes& lanes, std::array<std::optional<Plant>, kLanes>& plants, long from, long to) {
   for (long k = from; k < to; ++k) {
     double command[4][kLanes];
     Disturbance disturbances[kLanes];
@@ -127,14 +126,10 @@ void StepAndCompare(PlantLanes& lanes, std::array<std::optional<Plant>, kLanes>&
     }
     lanes.Step(command, disturbances);
     for (int v = 0; v < kLanes; ++v) {
-      if (compared[v]) {
-        ASSERT_TRUE(SameBits(lanes, v, *plants[v], k));
-      }
+      ASSERT_TRUE(SameBits(lanes, v, *plants[v], k));
     }
   }
 }
-
-constexpr std::array<bool, kLanes> kAllLanes = {true, true, true, true};
 
 struct Fleet {
   explicit Fleet(const Airframes& flown) : airframes(flown), lanes(airframes[0], kStep_s) {
@@ -153,7 +148,7 @@ struct Fleet {
 TEST(PlantLanes, EveryLaneHoldsTheBitsOfItsPlant) {
   Fleet fleet(FourAirframes());
   for (int v = 0; v < kLanes; ++v) ASSERT_TRUE(SameBits(fleet.lanes, v, *fleet.plants[v], -1));
-  StepAndCompare(fleet.lanes, fleet.plants, 0, 5000, kAllLanes);
+  ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 0, 5000));
   // The run went somewhere: the drag lane moved and every lane is still finite.
   EXPECT_GT(fleet.lanes.LaneState(3).velocity_W_m_s.norm(), 0.1);
   for (int v = 0; v < kLanes; ++v) EXPECT_TRUE(fleet.lanes.LaneState(v).rate_B_rad_s.allFinite());
@@ -174,7 +169,7 @@ TEST(PlantLanes, NoDisturbancesIsTheDefaultDisturbance) {
 
 TEST(PlantLanes, ResetOfOneLaneLeavesTheOthers) {
   Fleet fleet(FourAirframes());
-  StepAndCompare(fleet.lanes, fleet.plants, 0, 1500, kAllLanes);
+  ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 0, 1500));
   // Lane 1 restarts mid-run in another airframe (lane 2's), from another state.
   const Airframe& airframe = fleet.airframes[2];
   const PlantState start = StartState(airframe, 3);
@@ -182,11 +177,11 @@ TEST(PlantLanes, ResetOfOneLaneLeavesTheOthers) {
   fleet.plants[1].emplace(airframe, kStep_s);
   fleet.plants[1]->Reset(start);
   ASSERT_TRUE(SameBits(fleet.lanes, 1, *fleet.plants[1], 1500));
-  StepAndCompare(fleet.lanes, fleet.plants, 1500, 3000, kAllLanes);
+  ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 1500, 3000));
   // And lane 3 back to hover in its own airframe.
   fleet.lanes.ResetLaneToHover(3, fleet.airframes[3], Eigen::Vector3d(1.0, 2.0, 3.0));
   fleet.plants[3]->ResetToHover(Eigen::Vector3d(1.0, 2.0, 3.0));
-  StepAndCompare(fleet.lanes, fleet.plants, 3000, 4000, kAllLanes);
+  ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 3000, 4000));
 }
 
 TEST(PlantLanes, ADivergingLaneLeavesTheOthers) {
