@@ -53,16 +53,8 @@ void PlantLanes::ResetLane(int lane, const Airframe& airframe, const PlantState&
   any_drag_ = false;
   for (int w = 0; w < kLanes; ++w) any_drag_ = any_drag_ || drag_mask_[w] != 0;
 
-  for (int i = 0; i < 3; ++i) {
-    states_.position_W_m[i][v] = state.position_W_m[i];
-    states_.velocity_W_m_s[i][v] = state.velocity_W_m_s[i];
-    states_.rate_B_rad_s[i][v] = state.rate_B_rad_s[i];
-  }
-  for (int i = 0; i < 4; ++i) {
-    states_.attitude_WB[i][v] = state.attitude_WB[i];
-    states_.rotor_speed_rad_s[i][v] = state.rotor_speed_rad_s[i];
-    delayed_command_[i][v] = state.rotor_speed_rad_s[i];
-  }
+  states_.SetLane(v, state);
+  for (int i = 0; i < 4; ++i) delayed_command_[i][v] = state.rotor_speed_rad_s[i];
   command_history_[v].Reset(motor_timing_[v].delay_steps(), state.rotor_speed_rad_s);
 }
 
@@ -73,19 +65,33 @@ void PlantLanes::ResetLaneToHover(int lane, const Airframe& airframe, const Eige
   ResetLane(lane, airframe, hover);
 }
 
-PlantState PlantLanes::LaneState(int lane) const {
+PlantState LaneStates::Lane(int lane) const {
   PlantState s;
   for (int i = 0; i < 3; ++i) {
-    s.position_W_m[i] = states_.position_W_m[i][lane];
-    s.velocity_W_m_s[i] = states_.velocity_W_m_s[i][lane];
-    s.rate_B_rad_s[i] = states_.rate_B_rad_s[i][lane];
+    s.position_W_m[i] = position_W_m[i][lane];
+    s.velocity_W_m_s[i] = velocity_W_m_s[i][lane];
+    s.rate_B_rad_s[i] = rate_B_rad_s[i][lane];
   }
   for (int i = 0; i < 4; ++i) {
-    s.attitude_WB[i] = states_.attitude_WB[i][lane];
-    s.rotor_speed_rad_s[i] = states_.rotor_speed_rad_s[i][lane];
+    s.attitude_WB[i] = attitude_WB[i][lane];
+    s.rotor_speed_rad_s[i] = rotor_speed_rad_s[i][lane];
   }
   return s;
 }
+
+void LaneStates::SetLane(int lane, const PlantState& s) {
+  for (int i = 0; i < 3; ++i) {
+    position_W_m[i][lane] = s.position_W_m[i];
+    velocity_W_m_s[i][lane] = s.velocity_W_m_s[i];
+    rate_B_rad_s[i][lane] = s.rate_B_rad_s[i];
+  }
+  for (int i = 0; i < 4; ++i) {
+    attitude_WB[i][lane] = s.attitude_WB[i];
+    rotor_speed_rad_s[i][lane] = s.rotor_speed_rad_s[i];
+  }
+}
+
+PlantState PlantLanes::LaneState(int lane) const { return states_.Lane(lane); }
 
 Eigen::Vector4d PlantLanes::DelayedCommand(int lane) const {
   return {delayed_command_[0][lane], delayed_command_[1][lane], delayed_command_[2][lane], delayed_command_[3][lane]};

@@ -29,6 +29,10 @@ struct LaneStates {
   alignas(32) double attitude_WB[4][kLanes];  ///< unit quaternion (w, x, y, z), body→world
   alignas(32) double rate_B_rad_s[3][kLanes];
   alignas(32) double rotor_speed_rad_s[4][kLanes];
+
+  /// Lane `lane` as a PlantState, and back.
+  [[nodiscard]] PlantState Lane(int lane) const;
+  void SetLane(int lane, const PlantState& state);
 };
 
 class PlantLanes {

@@ -4,9 +4,12 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <stdexcept>
 
 #include "core/parallel.hpp"
+#include "core/plant_lanes.hpp"
+#include "cost/run_lanes.hpp"
 
 namespace quadtune {
 namespace {
@@ -39,12 +42,10 @@ Objective::Objective(Problem problem) : problem_(std::move(problem)) {
                             full_.begin());
   };
   for (const auto& [follower, leader] : problem_.ties) tie_index_.emplace_back(index_of(follower), index_of(leader));
-  // Tasks 0 … runs − 1 fly the runs; tasks from `runs` on measure the margin loops (first: the
-  // position loops' dwells are the longest tasks).
-  const std::size_t runs = problem_.scenarios.size() * plants_.size();
-  task_order_.resize(runs);
-  std::iota(task_order_.begin(), task_order_.end(), 0);
-  std::stable_sort(task_order_.begin(), task_order_.end(), [&](std::size_t a, std::size_t b) {
+  // The runs, longest scenario first (balances the threads; in lanes, batches runs of similar length).
+  run_order_.resize(problem_.scenarios.size() * plants_.size());
+  std::iota(run_order_.begin(), run_order_.end(), 0);
+  std::stable_sort(run_order_.begin(), run_order_.end(), [&](std::size_t a, std::size_t b) {
     return problem_.scenarios[a / plants_.size()].scenario.duration_s >
            problem_.scenarios[b / plants_.size()].scenario.duration_s;
   });
@@ -52,9 +53,9 @@ Objective::Objective(Problem problem) : problem_(std::move(problem)) {
     margin_options_ = CoarseMarginOptions(problem_.initial, problem_.simulation.physics_rate_hz);
     margin_check_ = problem_.limits.margins.Tightened(problem_.limits.margin_guard);
     margin_options_.Validate();
-    std::vector<std::size_t> margin_tasks(problem_.limits.margin_loops.size());
-    std::iota(margin_tasks.begin(), margin_tasks.end(), runs);
-    task_order_.insert(task_order_.begin(), margin_tasks.begin(), margin_tasks.end());
+    // Measured before the runs: the position loops' dwells are the longest tasks.
+    margin_order_.resize(problem_.limits.margin_loops.size());
+    std::iota(margin_order_.begin(), margin_order_.end(), 0);
   }
 }
 
@@ -132,25 +133,50 @@ double Objective::RunCostOf(const Scenario& scenario, const ScenarioFigures& f, 
   return std::isfinite(cost) ? cost : kDivergencePenalty;
 }
 
+RunCost Objective::CostOfRun(std::size_t term_index, std::size_t k, const ScenarioFigures& f) const {
+  const ScenarioTerm& term = problem_.scenarios[term_index];
+  RunCost run{term.scenario.name, static_cast<int>(k), 0.0, 0.0, 0.0, true};
+  run.cost = term.weight * RunCostOf(term.scenario, f, problem_.limits);
+  run.diverged = f.result.diverged();
+  run.saturated_fraction = f.saturated_fraction;
+  if (f.step) {
+    for (const StepMetrics& m : *f.step) {
+      if (std::isfinite(m.overshoot_percent)) run.overshoot_percent = std::max(run.overshoot_percent, m.overshoot_percent);
+    }
+  }
+  return run;
+}
+
 RunCost Objective::Fly(const ControllerParams* params, std::size_t term_index, std::size_t k) const noexcept {
   const ScenarioTerm& term = problem_.scenarios[term_index];
-  RunCost run{term.scenario.name, static_cast<int>(k), term.weight * 2.0 * kDivergencePenalty, 0.0, 0.0, true};
-  if (params == nullptr) return run;  // a vector the controller cannot take ranks as the worst crash
+  RunCost crash{term.scenario.name, static_cast<int>(k), term.weight * 2.0 * kDivergencePenalty, 0.0, 0.0, true};
+  if (params == nullptr) return crash;  // a vector the controller cannot take ranks as the worst crash
   try {
-    const ScenarioFigures f =
-        RunScenario(plants_[k], problem_.airframe, *params, term.scenario, problem_.simulation, [](const Sample&) {});
-    run.cost = term.weight * RunCostOf(term.scenario, f, problem_.limits);
-    run.diverged = f.result.diverged();
-    run.saturated_fraction = f.saturated_fraction;
-    if (f.step) {
-      for (const StepMetrics& m : *f.step) {
-        if (std::isfinite(m.overshoot_percent)) run.overshoot_percent = std::max(run.overshoot_percent, m.overshoot_percent);
-      }
-    }
+    return CostOfRun(term_index, k,
+                     RunScenario(plants_[k], problem_.airframe, *params, term.scenario, problem_.simulation, [](const Sample&) {}));
   } catch (const std::exception&) {
     // Parameters the controller rejects (e.g. outside their valid range): the worst crash.
   }
-  return run;
+  return crash;
+}
+
+void Objective::FlyInLanes(const ControllerParams& params, std::span<const std::size_t> run_tasks,
+                           std::vector<RunCost>& runs) const noexcept {
+  const std::size_t spread = plants_.size();
+  try {
+    std::vector<LaneRun> lanes;
+    for (const std::size_t task : run_tasks) {
+      lanes.push_back({&plants_[task % spread], &problem_.airframe, &problem_.scenarios[task / spread].scenario});
+    }
+    const std::vector<ScenarioFigures> figures =
+        RunScenariosInLanes(lanes, std::get<CascadeParams>(params), problem_.simulation);
+    for (std::size_t j = 0; j < run_tasks.size(); ++j) {
+      runs[run_tasks[j]] = CostOfRun(run_tasks[j] / spread, run_tasks[j] % spread, figures[j]);
+    }
+  } catch (const std::exception&) {
+    // What RunScenario would throw (rejected parameters): fly them one by one, which ranks them as it does.
+    for (const std::size_t task : run_tasks) runs[task] = Fly(&params, task / spread, task % spread);
+  }
 }
 
 Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) const noexcept {
@@ -161,17 +187,27 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
     } catch (const std::exception&) {
     }
   }
-  const std::size_t tasks = task_order_.size();
   const std::size_t run_count = problem_.scenarios.size() * plants_.size();
   std::vector<RunCost> runs(run_count);
-  std::vector<LoopMargins> margins(tasks - run_count);
-  ForEachInParallel(tasks, threads, [&](std::size_t i) {
-    const std::size_t task = task_order_[i];
-    const ControllerParams* p = params ? &*params : nullptr;
-    if (task >= run_count) {
-      margins[task - run_count] = EstimateMargins(p, problem_.limits.margin_loops[task - run_count]);
+  std::vector<LoopMargins> margins(margin_order_.size());
+  // Work items: the margin loops, then the runs (longest first) one by one, or kLanes at a time as SIMD
+  // lanes where the controller has a lane form (the same figures to the bit, faster).
+  const ControllerParams* p = params ? &*params : nullptr;
+  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p);
+  const std::size_t width = lanes ? static_cast<std::size_t>(kLanes) : 1;
+  const std::size_t batches = (run_order_.size() + width - 1) / width;
+  ForEachInParallel(margin_order_.size() + batches, threads, [&](std::size_t i) {
+    if (i < margin_order_.size()) {
+      const std::size_t loop = margin_order_[i];
+      margins[loop] = EstimateMargins(p, problem_.limits.margin_loops[loop]);
+      return;
+    }
+    const std::size_t first = (i - margin_order_.size()) * width;
+    const std::span<const std::size_t> batch(run_order_.data() + first, std::min(width, run_order_.size() - first));
+    if (lanes) {
+      FlyInLanes(*p, batch, runs);
     } else {
-      runs[task] = Fly(p, task / plants_.size(), task % plants_.size());
+      runs[batch[0]] = Fly(p, batch[0] / plants_.size(), batch[0] % plants_.size());
     }
   });
 

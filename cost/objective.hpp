@@ -20,6 +20,7 @@
 // estimate: `quadtune tune` re-checks the final gains with the full sweep.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -79,12 +80,19 @@ class Objective {
   /// The coarse margin estimate of loop `loop` on the nominal airframe, as an evaluation measures it
   /// (never throws: a failure or a null `params` is an invalid measurement).
   [[nodiscard]] LoopMargins EstimateMargins(const ControllerParams* params, const LoopId& loop) const noexcept;
+  /// Whether evaluations fly the runs of a controller that has a lane form (the paper-form cascade) as
+  /// SIMD lanes, kLanes at a time (on by default; the results are the same to the bit either way).
+  void set_use_lanes(bool on) { use_lanes_ = on; }
   /// The cost of the scenario figures of one run (exposed for reports and tests).
   [[nodiscard]] static double RunCostOf(const Scenario& scenario, const ScenarioFigures& figures,
                                         const HardLimits& limits);
 
  private:
   [[nodiscard]] RunCost Fly(const ControllerParams* params, std::size_t term, std::size_t plant) const noexcept;
+  /// Flies the runs `run_tasks` (term × spread + plant) together in lanes into `runs`.
+  void FlyInLanes(const ControllerParams& params, std::span<const std::size_t> run_tasks,
+                  std::vector<RunCost>& runs) const noexcept;
+  [[nodiscard]] RunCost CostOfRun(std::size_t term, std::size_t plant, const ScenarioFigures& figures) const;
 
   Problem problem_;
   std::vector<Airframe> plants_;        // spread airframes
@@ -93,7 +101,9 @@ class Objective {
   std::vector<int> tuned_index_;        // position of each tuned parameter in full_
   std::vector<std::pair<int, int>> tie_index_;  // (follower, leader) positions in full_
   Eigen::VectorXd full_initial_;
-  std::vector<std::size_t> task_order_;  // margin loops, then runs, longest scenario first (balances the threads)
+  std::vector<std::size_t> margin_order_;  // the margin loops, measured first
+  std::vector<std::size_t> run_order_;     // the runs (term × spread + plant), longest scenario first
+  bool use_lanes_ = true;
   MarginOptions margin_options_;
   MarginLimits margin_check_;
 };

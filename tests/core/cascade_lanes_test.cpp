@@ -35,18 +35,6 @@ LaneAirframes FourAirframes() {
   return a;
 }
 
-void PackState(const PlantState& s, int lane, LaneStates& lanes) {
-  for (int i = 0; i < 3; ++i) {
-    lanes.position_W_m[i][lane] = s.position_W_m[i];
-    lanes.velocity_W_m_s[i][lane] = s.velocity_W_m_s[i];
-    lanes.rate_B_rad_s[i][lane] = s.rate_B_rad_s[i];
-  }
-  for (int i = 0; i < 4; ++i) {
-    lanes.attitude_WB[i][lane] = s.attitude_WB[i];
-    lanes.rotor_speed_rad_s[i][lane] = s.rotor_speed_rad_s[i];
-  }
-}
-
 // Compares one update of the lanes with one update of each lane's own CascadeController; returns the
 // first difference as text, or nothing.
 std::optional<std::string> FirstDifference(const double (&lanes)[4][kLanes], const std::array<Eigen::Vector4d, kLanes>& scalar) {
@@ -86,7 +74,7 @@ int ExpectSameFlight(const CascadeParams& params, const LaneAirframes& airframes
     std::array<Eigen::Vector4d, kLanes> scalar;
     for (int v = 0; v < kLanes; ++v) {
       setpoints[v] = sp[v];
-      PackState(lane_plants[v].state(), v, measured);
+      measured.SetLane(v, lane_plants[v].state());
       scalar[v] = controllers[v].Update(scalar_plants[v].state(), sp[v]);
     }
     double command[4][kLanes];
@@ -165,7 +153,7 @@ TEST(CascadeLanes, SameCommandsOnTheBranchingStates) {
   std::array<Eigen::Vector4d, kLanes> scalar;
   std::vector<CascadeController> controllers;
   for (int v = 0; v < kLanes; ++v) {
-    PackState(states[v], v, measured);
+    measured.SetLane(v, states[v]);
     setpoints[v] = sp[v];
     controllers.emplace_back(airframe, CascadeParams{});
   }
