@@ -1,6 +1,8 @@
 // Cost of one objective evaluation for the default problem (DCLIPID on the paper airframe, step and
 // 19 s sine, nominal + 1 perturbed airframe), split by scenario, and the price of measuring next to
-// simulating (the one-pass ScenarioMeter per sample).
+// simulating (the one-pass ScenarioMeter per sample). BM_ObjectiveEvaluation_cascade_robust: a paper-form
+// cascade on the lagged airframe over nominal + 5 spread airframes × (10 s step, 20 s wind hover) = 12
+// runs, with the runs flown one by one (lanes:0) or four at a time as SIMD lanes (lanes:1), 1 thread.
 #include <benchmark/benchmark.h>
 
 #include "cost/objective.hpp"
@@ -46,6 +48,27 @@ void BM_ObjectiveEvaluation(benchmark::State& state) {
   state.counters["runs"] = objective.runs_per_evaluation();
 }
 
+Problem CascadeRobustProblem() {
+  Problem p;
+  p.airframe = test::GoldenAirframe();
+  p.initial = CascadeParams{};
+  p.tuned_parameters = {"position_p.x", "velocity_pid.x.kp", "rate_pid.roll.kp"};
+  Scenario hover = PaperWindHoverScenario();
+  hover.duration_s = 20.0;
+  p.scenarios = {{PaperStepScenario(), 1.0}, {hover, 1.0}};
+  p.spread = {.samples = 5, .mass_fraction = 0.15, .inertia_fraction = 0.15, .motor_time_constant_fraction = 0.4,
+              .motor_delay_fraction = 0.4, .seed = 7};
+  return p;
+}
+
+void BM_ObjectiveEvaluation_cascade_robust(benchmark::State& state) {
+  Objective objective(CascadeRobustProblem());
+  objective.set_use_lanes(state.range(0) != 0);
+  const Eigen::VectorXd x = objective.InitialVector();
+  for (auto _ : state) benchmark::DoNotOptimize(objective.Evaluate(x, 1));
+  state.counters["runs"] = objective.runs_per_evaluation();
+}
+
 // The meter alone on a synthetic sample stream: what measuring adds to each physics step.
 void BM_ScenarioMeterPerSample(benchmark::State& state) {
   const Scenario scenario = PaperStepScenario();
@@ -68,6 +91,7 @@ void BM_ScenarioMeterPerSample(benchmark::State& state) {
 BENCHMARK(BM_ObjectiveScenario_step)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectiveScenario_sine19s)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectiveEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ObjectiveEvaluation_cascade_robust)->ArgName("lanes")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScenarioMeterPerSample);
 
 }  // namespace

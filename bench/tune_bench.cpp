@@ -1,7 +1,9 @@
 // Wall time and evaluations per second of tuning each bundled problem (configs/problems/*.yaml) with its
 // own optimizer settings, on 1 and 2 threads: what `quadtune tune --problem P --threads T` spends in
 // the search (loading, reports and plots excluded). One iteration each (a tune is seconds to minutes).
-// QUADTUNE_TUNE_BENCH_BUDGET=N replaces every problem's budget by N evaluations split 2:1 (as --budget).
+// QUADTUNE_TUNE_BENCH_BUDGET=N replaces every problem's budget by N evaluations split 2:1 (as --budget);
+// QUADTUNE_TUNE_BENCH_LANES=0 flies every run one by one instead of as SIMD lanes where the controller has
+// a lane form (Objective::set_use_lanes; the same results to the bit, for comparing the time).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -24,7 +26,10 @@ void BM_Tune(benchmark::State& state, const char* problem) {
     options.global.max_evaluations = static_cast<int>(std::lround(2.0 * n / 3.0));
     options.local.max_evaluations = n - options.global.max_evaluations;
   }
-  const Objective objective(file.problem);
+  Objective objective(file.problem);
+  if (const char* lanes = std::getenv("QUADTUNE_TUNE_BENCH_LANES"); lanes != nullptr) {
+    objective.set_use_lanes(std::string(lanes) != "0");
+  }
   TunerSummary summary;
   for (auto _ : state) summary = Tune(objective, options);
   state.SetItemsProcessed(state.iterations() * summary.evaluations);  // items/s: evaluations per second
