@@ -2,7 +2,8 @@
 // vehicle-steps (iterations × kLanes), so items_per_second compares with the one-vehicle benchmarks of
 // bench/quadtune_bench.cpp:
 //   BM_PlantStepLanes(_ideal)            PlantLanes under BM_PlantStep's varied commands, each lane at its own phase
-//   BM_ClosedLoopStepLanes_cascade       CascadeLanes::Update + PlantLanes::Step, BM_ClosedLoopStep_cascade's flight
+//   BM_ClosedLoopStepLanes_<family>      CascadeLanes::Update + PlantLanes::Step, BM_ClosedLoopStep_<family>'s flight
+//                                        (cascade, dclipid)
 //   BM_StepScenario10sLanes_cascade      RunScenariosInLanes of four 10 s step runs (what the objective does)
 #include <cmath>
 #include <vector>
@@ -57,10 +58,11 @@ void BM_PlantStepLanes_ideal(benchmark::State& s) { PlantStepLanes(s, test::Pape
 
 // One closed-loop step of every lane: the cascade's Update at 1 kHz and the plant's Step, flying the
 // paper's 1 m step on all axes from hover and restarting every 10 s, as BM_ClosedLoopStep_cascade.
-void BM_ClosedLoopStepLanes_cascade(benchmark::State& state) {
+template <class Params>
+void ClosedLoopStepLanes(benchmark::State& state, const Params& params) {
   const Airframe airframe = test::PaperAirframe();
   PlantLanes plant(airframe, kStep_s);
-  CascadeLanes controller(airframe, CascadeParams{});
+  CascadeLanes controller(airframe, params);
   Setpoint setpoints[kLanes];
   for (Setpoint& s : setpoints) s.position_W_m = Eigen::Vector3d(1.0, 1.0, 1.0);
   double command[4][kLanes];
@@ -84,6 +86,9 @@ void BM_ClosedLoopStepLanes_cascade(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kLanes);
 }
 
+void BM_ClosedLoopStepLanes_cascade(benchmark::State& s) { ClosedLoopStepLanes(s, CascadeParams{}); }
+void BM_ClosedLoopStepLanes_dclipid(benchmark::State& s) { ClosedLoopStepLanes(s, DclipidParams{}); }
+
 // Four whole 10 s, 1 kHz step runs through RunScenariosInLanes (setpoints, divergence checks, the
 // scenario meters): time per batch; items = its 4 × 10 000 vehicle-steps.
 void BM_StepScenario10sLanes_cascade(benchmark::State& state) {
@@ -106,6 +111,7 @@ void BM_StepScenario10sLanes_cascade(benchmark::State& state) {
 BENCHMARK(BM_PlantStepLanes);
 BENCHMARK(BM_PlantStepLanes_ideal);
 BENCHMARK(BM_ClosedLoopStepLanes_cascade);
+BENCHMARK(BM_ClosedLoopStepLanes_dclipid);
 BENCHMARK(BM_StepScenario10sLanes_cascade)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -67,21 +67,100 @@ void CascadeLanes::PidLanes::Configure(const Pid& pid) {
 
 void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[lane] = previous_measurement[lane] = 0.0; }
 
-CascadeLanes::CascadeLanes(const Airframe& controller_model, const CascadeParams& params)
-    : params_((ValidateFields(params), params)), schedule_(params.loop_rates_hz) {
-  if (!Supports(params)) {
+// Tanh of each lane, as Tanh (core/elementary_functions); one by one: above |x| = 0.625 it needs libm's exp.
+[[gnu::always_inline]] inline void CascadeLanes::OuterLaw::Apply(int axis, const double (&error)[kLanes],
+                                                                 double (&output)[kLanes]) const {
+  const double k = gain[axis], v_max = limit[axis];
+  if (!saturated) {
+    for (int v = 0; v < kLanes; ++v) output[v] = k * error[v];
+    return;
+  }
+  alignas(32) double x[kLanes];
+  for (int v = 0; v < kLanes; ++v) x[v] = k * error[v] / v_max;
+  for (int v = 0; v < kLanes; ++v) x[v] = Tanh(x[v]);
+  for (int v = 0; v < kLanes; ++v) output[v] = v_max * x[v];
+}
+
+// Hsic::Update for every lane: every mode's increment computed, the one of the lane's state selected.
+[[gnu::always_inline]] inline void CascadeLanes::HsicLanes::Update(const double (&error)[kLanes], double (&output)[kLanes]) {
+  const HsicParams& p = params;
+  const bool canonical = p.preset == HsicPreset::kCanonical;
+  alignas(32) int state[kLanes];
+  for (int v = 0; v < kLanes; ++v) {
+    const double e = error[v];
+    const double de = e - e1[v];
+    const double d2e = e - 2.0 * e1[v] + e2[v];
+    const double magnitude = std::fabs(e);
+    const bool at_extremum = de * de1[v] < 0.0;
+    extremum[v] = at_extremum ? e1[v] : extremum[v];
+    // Characteristic state λ (index 0..6) and its mode γ, as Hsic::Update and ModeForState.
+    const bool large = magnitude >= p.error_large_rad_s;
+    const bool growing = e * de > 0.0 || de == 0.0;
+    const int lambda = magnitude <= p.error_small_rad_s ? 0
+                       : growing                       ? (large ? 1 : 2)
+                       : large                         ? (at_extremum ? 3 : 4)
+                                                       : (at_extremum ? 5 : 6);
+    state[v] = lambda;
+    const double pi_increment = p.kp * de + p.ki * dt_s * e;
+    const double pid_increment = p.kp * de + p.ki * dt_s * e + (p.kd / dt_s) * d2e;
+    const double strong = p.k1 * p.kp * extremum[v], inhibited = p.k2 * p.kp * extremum[v];
+    const double amplified = p.k1 * pid_increment;
+    const bool strong_mode = canonical ? lambda == 3 : lambda == 4;  // λ4 or λ5 → γ3 by preset
+    const double du = lambda == 0    ? pi_increment
+                      : lambda == 1  ? amplified
+                      : lambda == 2  ? pid_increment
+                      : strong_mode  ? strong
+                      : lambda == 5  ? inhibited
+                                     : 0.0;  // γ1, hold
+    u[v] = std::clamp(u[v] + du, -p.output_limit_rad_s2, p.output_limit_rad_s2);
+    e2[v] = e1[v];
+    e1[v] = e;
+    de1[v] = de;
+    output[v] = u[v] + 0.0;  // + the zero loop injection, as DclipidController adds it
+  }
+  for (int v = 0; v < kLanes; ++v) ++state_counts[v][static_cast<std::size_t>(state[v])];
+}
+
+void CascadeLanes::HsicLanes::ClearLane(int lane) {
+  u[lane] = e1[lane] = e2[lane] = de1[lane] = extremum[lane] = 0.0;
+  state_counts[lane].fill(0);
+}
+
+CascadeLanes::CascadeLanes(const Airframe& controller_model, const LoopRates& rates, const VelocityLoopParams& velocity)
+    : rates_(rates), velocity_params_(velocity), schedule_(rates) {
+  if (velocity.thrust_form != ThrustForm::kPaperEq20) {
     throw std::invalid_argument("CascadeLanes: velocity_pid.thrust_form must be paper_eq20, not " +
-                                std::string(ThrustFormName(params.velocity.thrust_form)));
+                                std::string(ThrustFormName(velocity.thrust_form)));
   }
-  const double dt_velocity = 1.0 / params.loop_rates_hz.position_hz, dt_rate = 1.0 / params.loop_rates_hz.rate_hz;
-  const PidGains* velocity_gains[] = {&params.velocity.x, &params.velocity.y, &params.velocity.z};
-  const PidGains* rate_gains[] = {&params.rate_roll, &params.rate_pitch, &params.rate_yaw};
-  for (int i = 0; i < 3; ++i) {
-    velocity_pid_[i].Configure(Pid(*velocity_gains[i], params.velocity.limits, dt_velocity));
-    rate_pid_[i].Configure(Pid(*rate_gains[i], params.rate_limits, dt_rate));
-  }
+  const double dt_velocity = 1.0 / rates.position_hz;
+  const PidGains* velocity_gains[] = {&velocity.x, &velocity.y, &velocity.z};
+  for (int i = 0; i < 3; ++i) velocity_pid_[i].Configure(Pid(*velocity_gains[i], velocity.limits, dt_velocity));
   for (int lane = 0; lane < kLanes; ++lane) SetLaneAirframe(lane, controller_model);
+}
+
+CascadeLanes::CascadeLanes(const Airframe& controller_model, const CascadeParams& params)
+    : CascadeLanes(controller_model, (ValidateFields(params), params.loop_rates_hz), params.velocity) {
+  position_law_ = {.gain = params.position_p_1_s, .limit = Eigen::Vector3d::Ones(), .saturated = false};
+  attitude_law_ = {.gain = params.attitude_p_1_s, .limit = Eigen::Vector3d::Ones(), .saturated = false};
+  const PidGains* rate_gains[] = {&params.rate_roll, &params.rate_pitch, &params.rate_yaw};
+  for (int i = 0; i < 3; ++i) rate_pid_[i].Configure(Pid(*rate_gains[i], params.rate_limits, 1.0 / rates_.rate_hz));
   Reset();
+}
+
+CascadeLanes::CascadeLanes(const Airframe& controller_model, const DclipidParams& params)
+    : CascadeLanes(controller_model, (params.Validate(), params.loop_rates_hz), params.velocity) {
+  position_law_ = {.gain = params.position_gain_1_s, .limit = params.position_speed_limit_m_s, .saturated = true};
+  attitude_law_ = {.gain = params.attitude_gain_1_s, .limit = params.attitude_rate_limit_rad_s, .saturated = true};
+  for (int i = 0; i < 3; ++i) hsic_[i] = HsicLanes{.params = params.Hsic(i), .dt_s = 1.0 / rates_.rate_hz};
+  Reset();
+}
+
+std::array<std::array<std::uint64_t, 7>, 3> CascadeLanes::HsicStateCounts(int lane) const {
+  std::array<std::array<std::uint64_t, 7>, 3> counts{};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (hsic_[axis]) counts[axis] = hsic_[axis]->state_counts[lane];
+  }
+  return counts;
 }
 
 void CascadeLanes::SetLaneAirframe(int lane, const Airframe& a) {
@@ -110,26 +189,29 @@ void CascadeLanes::ParkLane(int lane) {
   for (int i = 0; i < 3; ++i) {
     velocity_pid_[i].ClearLane(lane);
     rate_pid_[i].ClearLane(lane);
+    if (hsic_[i]) hsic_[i]->ClearLane(lane);
     rate_sp_B_rad_s_[i][lane] = 0.0;
   }
   thrust_N_[lane] = roll_sp_rad_[lane] = pitch_sp_rad_[lane] = 0.0;
   for (int r = 0; r < 4; ++r) last_command_rad_s_[r][lane] = airframes_[lane]->HoverSpeed();
 }
 
-// The attitude loop, and the position and velocity loops when due (CascadeController::Update's outer part,
-// thrust_form paper_eq20): ThrustAndTiltFromAcceleration, AttitudeError, BodyRatesFromEulerRates.
+// The attitude loop, and the position and velocity loops when due (CascadeController::Update's and
+// DclipidController::Update's outer part, thrust_form paper_eq20): the position law, the velocity PIDs,
+// ThrustAndTiltFromAcceleration, AttitudeError, the attitude law, BodyRatesFromEulerRates.
 [[gnu::always_inline]] inline void CascadeLanes::Attitude(const LaneStates& s, const Setpoint (&sp)[kLanes], bool position_due) {
   EulerLanes e;
   EulerFromQuaternionLanes(s.attitude_WB, e);
   if (position_due) {
     alignas(32) double velocity_sp[3][kLanes], u[3][kLanes];
     for (int a = 0; a < 3; ++a) {
-      const double gain = params_.position_p_1_s[a];
-      for (int v = 0; v < kLanes; ++v) velocity_sp[a][v] = gain * (sp[v].position_W_m[a] - s.position_W_m[a][v]);
+      alignas(32) double error[kLanes];
+      for (int v = 0; v < kLanes; ++v) error[v] = sp[v].position_W_m[a] - s.position_W_m[a][v];
+      position_law_.Apply(a, error, velocity_sp[a]);
     }
     for (int a = 0; a < 3; ++a) velocity_pid_[a].Update(velocity_sp[a], s.velocity_W_m_s[a], velocity_first_, u[a]);
     velocity_first_ = false;
-    const double tilt_limit = params_.velocity.tilt_limit_rad;
+    const double tilt_limit = velocity_params_.tilt_limit_rad;
     alignas(32) double forward[kLanes], lateral[kLanes], vertical[kLanes], horizontal[kLanes];
     for (int v = 0; v < kLanes; ++v) {
       const double g = gravity_m_s2_[v];
@@ -149,16 +231,18 @@ void CascadeLanes::ParkLane(int lane) {
       roll_sp_rad_[v] = std::clamp(roll_sp_rad_[v], -tilt_limit, tilt_limit);
     }
   }
-  const Eigen::Vector3d& gain = params_.attitude_p_1_s;
-  alignas(32) double yaw_error[kLanes];
-  for (int v = 0; v < kLanes; ++v) yaw_error[v] = sp[v].yaw_rad - e.yaw[v];
+  alignas(32) double error[3][kLanes], euler_rate[3][kLanes];
   for (int v = 0; v < kLanes; ++v) {
-    if (!(yaw_error[v] > -M_PI && yaw_error[v] <= M_PI)) yaw_error[v] = WrapAngle(yaw_error[v]);
+    error[0][v] = roll_sp_rad_[v] - e.roll[v];
+    error[1][v] = pitch_sp_rad_[v] - e.pitch[v];
+    error[2][v] = sp[v].yaw_rad - e.yaw[v];
   }
   for (int v = 0; v < kLanes; ++v) {
-    const double roll_rate = gain[0] * (roll_sp_rad_[v] - e.roll[v]);
-    const double pitch_rate = gain[1] * (pitch_sp_rad_[v] - e.pitch[v]);
-    const double yaw_rate = gain[2] * yaw_error[v];
+    if (!(error[2][v] > -M_PI && error[2][v] <= M_PI)) error[2][v] = WrapAngle(error[2][v]);
+  }
+  for (int a = 0; a < 3; ++a) attitude_law_.Apply(a, error[a], euler_rate[a]);
+  for (int v = 0; v < kLanes; ++v) {
+    const double roll_rate = euler_rate[0][v], pitch_rate = euler_rate[1][v], yaw_rate = euler_rate[2][v];
     rate_sp_B_rad_s_[0][v] = roll_rate - e.sin_pitch[v] * yaw_rate;
     rate_sp_B_rad_s_[1][v] = e.cos_roll[v] * pitch_rate + e.sin_roll[v] * e.cos_pitch[v] * yaw_rate;
     rate_sp_B_rad_s_[2][v] = -e.sin_roll[v] * pitch_rate + e.cos_roll[v] * e.cos_pitch[v] * yaw_rate;
@@ -169,7 +253,15 @@ void CascadeLanes::ParkLane(int lane) {
 // Mixer::Allocate: the exact inverse where it fits the speed limits, Mixer::Allocate itself where not.
 [[gnu::always_inline]] inline void CascadeLanes::Actuate(const LaneStates& s, double (&command)[4][kLanes]) {
   alignas(32) double u[3][kLanes];
-  for (int a = 0; a < 3; ++a) rate_pid_[a].Update(rate_sp_B_rad_s_[a], s.rate_B_rad_s[a], rate_first_, u[a]);
+  for (int a = 0; a < 3; ++a) {
+    if (hsic_[a]) {
+      alignas(32) double error[kLanes];
+      for (int v = 0; v < kLanes; ++v) error[v] = rate_sp_B_rad_s_[a][v] - s.rate_B_rad_s[a][v];
+      hsic_[a]->Update(error, u[a]);
+    } else {
+      rate_pid_[a].Update(rate_sp_B_rad_s_[a], s.rate_B_rad_s[a], rate_first_, u[a]);
+    }
+  }
   rate_first_ = false;
   alignas(32) double torque[3][kLanes], squared[4][kLanes];
   alignas(32) bool fits[kLanes];

@@ -1,17 +1,24 @@
-// The cascade PID of core/cascade_controller for kLanes vehicles at once, one per SIMD lane, in the paper
-// form (velocity_pid.thrust_form paper_eq20): the same operations in the same order as
-// CascadeController::Update, so every lane's commands are bit-identical to a CascadeController's for that
-// lane's airframe (tests/core/cascade_lanes_test.cpp flies both). The lanes share the gains and the loop
+// The cascade PID of core/cascade_controller and DCLIPID of core/dclipid_controller for kLanes vehicles
+// at once, one per SIMD lane, in the paper form (velocity_pid.thrust_form paper_eq20): the same
+// operations in the same order as CascadeController::Update / DclipidController::Update, so every lane's
+// commands are bit-identical to the scalar controller's for that lane's airframe
+// (tests/core/cascade_lanes_test.cpp flies both). The two share everything but the outer laws (P, or
+// DCLIPID's V·tanh(K·e/V)) and the rate loop (PID, or HSIC-PID). The lanes share the gains and the loop
 // schedule (the runs of one evaluation of the objective), each has its own controller model (spread
 // airframes). Rare branches (libm's atan2 on an axis, gimbal lock, angle wrapping, the mixer's
-// desaturation) are taken lane by lane with the scalar code itself. Why lanes: see core/plant_lanes.hpp.
+// desaturation, tanh's exponential) are taken lane by lane with the scalar code itself. Why lanes: see
+// core/plant_lanes.hpp.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <optional>
 
 #include "core/airframe.hpp"
 #include "core/cascade_controller.hpp"
 #include "core/control_common.hpp"
+#include "core/dclipid_controller.hpp"
+#include "core/hsic.hpp"
 #include "core/mixer.hpp"
 #include "core/plant_lanes.hpp"
 
@@ -21,10 +28,13 @@ class CascadeLanes {
  public:
   /// True for the form the lanes implement (velocity_pid.thrust_form paper_eq20).
   static bool Supports(const CascadeParams& params) { return params.velocity.thrust_form == ThrustForm::kPaperEq20; }
+  static bool Supports(const DclipidParams& params) { return params.velocity.thrust_form == ThrustForm::kPaperEq20; }
 
   /// Every lane is built for `controller_model` (which must outlive this, as every airframe given to
-  /// SetLaneAirframe). Throws std::invalid_argument as CascadeController does, or for another thrust form.
+  /// SetLaneAirframe). Throws std::invalid_argument as CascadeController (DclipidController) does, or for
+  /// another thrust form.
   CascadeLanes(const Airframe& controller_model, const CascadeParams& params);
+  CascadeLanes(const Airframe& controller_model, const DclipidParams& params);
 
   /// Lane `lane`'s controller is built for `controller_model`; then call Reset().
   void SetLaneAirframe(int lane, const Airframe& controller_model);
@@ -39,7 +49,9 @@ class CascadeLanes {
   /// controllers see, `setpoints` one per lane; writes `command_rad_s[rotor][lane]`.
   void Update(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], double (&command_rad_s)[4][kLanes]);
 
-  [[nodiscard]] double update_rate_hz() const { return params_.loop_rates_hz.rate_hz; }
+  [[nodiscard]] double update_rate_hz() const { return rates_.rate_hz; }
+  /// DCLIPID: how often each HSIC state λ1..λ7 was active in lane `lane`, per body axis (Hsic::state_counts).
+  [[nodiscard]] std::array<std::array<std::uint64_t, 7>, 3> HsicStateCounts(int lane) const;
 
  private:
   // One PID law for all lanes (gains and step shared) with a memory per lane.
@@ -54,10 +66,29 @@ class CascadeLanes {
                 double (&output)[kLanes]);
     void ClearLane(int lane);
   };
+  // HSIC-PID (core/hsic) for all lanes of one body axis: the rule table evaluated as selects.
+  struct HsicLanes {
+    HsicParams params;
+    double dt_s = 0.0;
+    alignas(32) double u[kLanes] = {}, e1[kLanes] = {}, e2[kLanes] = {}, de1[kLanes] = {}, extremum[kLanes] = {};
+    std::array<std::uint64_t, 7> state_counts[kLanes] = {};
+    void Update(const double (&error)[kLanes], double (&output)[kLanes]);
+    void ClearLane(int lane);
+  };
+  // The outer loops' proportional laws: gain·e (cascade) or limit·tanh(gain·e/limit) (DCLIPID).
+  struct OuterLaw {
+    Eigen::Vector3d gain, limit;
+    bool saturated = false;
+    void Apply(int axis, const double (&error)[kLanes], double (&output)[kLanes]) const;
+  };
+  CascadeLanes(const Airframe& controller_model, const LoopRates& rates, const VelocityLoopParams& velocity);
   void Attitude(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], bool position_due);
   void Actuate(const LaneStates& measured, double (&command_rad_s)[4][kLanes]);
 
-  CascadeParams params_;
+  LoopRates rates_;
+  VelocityLoopParams velocity_params_;
+  OuterLaw position_law_, attitude_law_;
+  std::optional<HsicLanes> hsic_[3];  // DCLIPID's rate loop instead of rate_pid_
   CascadeSchedule schedule_;
   long tick_ = 0;
   PidLanes velocity_pid_[3], rate_pid_[3];

@@ -169,7 +169,7 @@ void Objective::FlyInLanes(const ControllerParams& params, std::span<const std::
       lanes.push_back({&plants_[task % spread], &problem_.airframe, &problem_.scenarios[task / spread].scenario});
     }
     const std::vector<ScenarioFigures> figures =
-        RunScenariosInLanes(lanes, std::get<CascadeParams>(params), problem_.simulation);
+        RunScenariosInLanes(lanes, params, problem_.simulation);
     for (std::size_t j = 0; j < run_tasks.size(); ++j) {
       runs[run_tasks[j]] = CostOfRun(run_tasks[j] / spread, run_tasks[j] % spread, figures[j]);
     }

@@ -80,7 +80,8 @@ class Objective {
   /// The coarse margin estimate of loop `loop` on the nominal airframe, as an evaluation measures it
   /// (never throws: a failure or a null `params` is an invalid measurement).
   [[nodiscard]] LoopMargins EstimateMargins(const ControllerParams* params, const LoopId& loop) const noexcept;
-  /// Whether evaluations fly the runs of a controller that has a lane form (the paper-form cascade) as
+  /// Whether evaluations fly the runs of a controller that has a lane form (cascade and DCLIPID in the
+  /// paper thrust form) as
   /// SIMD lanes, kLanes at a time (on by default; the results are the same to the bit either way).
   void set_use_lanes(bool on) { use_lanes_ = on; }
   /// The cost of the scenario figures of one run (exposed for reports and tests).

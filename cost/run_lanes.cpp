@@ -1,6 +1,10 @@
 #include "cost/run_lanes.hpp"
 
+#include <array>
+#include <cstdint>
 #include <stdexcept>
+#include <type_traits>
+#include <variant>
 
 #include "core/cascade_lanes.hpp"
 #include "core/environment.hpp"
@@ -19,17 +23,26 @@ struct LaneFlight {
   long steps;
   SimulationResult result;
   bool flying = true;
+  std::array<std::array<std::uint64_t, 7>, 3> hsic_state_counts{};
 };
 
 }  // namespace
 
 bool CanRunInLanes(const ControllerParams& params) {
-  const CascadeParams* cascade = std::get_if<CascadeParams>(&params);
-  return cascade != nullptr && CascadeLanes::Supports(*cascade);
+  return std::visit(
+      [](const auto& p) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(p)>, PidControllerParams>) {
+          return false;
+        } else {
+          return CascadeLanes::Supports(p);
+        }
+      },
+      params);
 }
 
-std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, const CascadeParams& params,
+std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, const ControllerParams& params,
                                                  const SimulationOptions& options) {
+  if (!CanRunInLanes(params)) throw std::invalid_argument("RunScenariosInLanes: no lane form for these parameters");
   if (runs.empty()) return {};
   if (runs.size() > static_cast<std::size_t>(kLanes)) throw std::invalid_argument("RunScenariosInLanes: more runs than lanes");
   const int used = static_cast<int>(runs.size());
@@ -44,10 +57,12 @@ std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, 
     Airframe flown = AirframeForScenario(*run.plant_airframe, *run.scenario);
     flights.push_back(LaneFlight{run.scenario, flown, Environment(run.scenario->environment, step_s),
                                  ScenarioMeter(*run.scenario, flown), DivergenceCheck(run.scenario->start_W_m, lane_options),
-                                 StepCount(lane_options), SimulationResult{}, v < used});
+                                 StepCount(lane_options), SimulationResult{}, v < used, {}});
   }
   PlantLanes plant(flights[0].flown, step_s);
-  CascadeLanes controller(*runs[0].controller_model, params);
+  const bool dclipid = std::holds_alternative<DclipidParams>(params);
+  CascadeLanes controller = dclipid ? CascadeLanes(*runs[0].controller_model, std::get<DclipidParams>(params))
+                                    : CascadeLanes(*runs[0].controller_model, std::get<CascadeParams>(params));
   for (int v = 0; v < kLanes; ++v) {
     LaneFlight& f = flights[static_cast<std::size_t>(v)];
     plant.ResetLaneToHover(v, f.flown, f.scenario->start_W_m);
@@ -66,6 +81,7 @@ std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, 
   PlantState states[kLanes];  // each flying lane's true state at t
   auto park = [&](int v) {    // hover at the start, hover command: stays finite and cheap
     LaneFlight& f = flights[static_cast<std::size_t>(v)];
+    if (f.flying && dclipid) f.hsic_state_counts = controller.HsicStateCounts(v);  // RunScenario's, at the end
     f.flying = false;
     plant.ResetLaneToHover(v, f.flown, f.scenario->start_W_m);
     controller.ParkLane(v);
@@ -120,6 +136,7 @@ std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, 
   for (int v = 0; v < used; ++v) {
     const LaneFlight& f = flights[static_cast<std::size_t>(v)];
     figures.push_back(f.meter.Result(f.result));
+    if (dclipid) figures.back().hsic_state_counts = f.hsic_state_counts;
   }
   return figures;
 }

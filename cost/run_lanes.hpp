@@ -1,4 +1,4 @@
-// Up to kLanes runs of one cascade controller (the paper form) flown together as SIMD lanes
+// Up to kLanes runs of one cascade or DCLIPID controller (the paper form) flown together as SIMD lanes
 // (core/plant_lanes, core/cascade_lanes): what the objective does with the runs of one evaluation. Each
 // run's figures are bit-identical to RunScenario's for that run (tests/cost/run_lanes_test.cpp); the lanes
 // only make the batch faster. Runs may have different airframes, scenarios and durations: a lane whose
@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "core/airframe.hpp"
-#include "core/cascade_controller.hpp"
 #include "core/simulator.hpp"
 #include "cost/run.hpp"
 #include "cost/scenario.hpp"
@@ -23,12 +22,13 @@ struct LaneRun {
   const Scenario* scenario;
 };
 
-/// True when RunScenariosInLanes can fly `params` (CascadeParams in the paper thrust form).
+/// True when RunScenariosInLanes can fly `params` (cascade or DCLIPID in the paper thrust form).
 bool CanRunInLanes(const ControllerParams& params);
 
 /// The figures of each of `runs` (at most kLanes), as RunScenario(plant, model, params, scenario,
-/// options) gives them. Throws what RunScenario would throw for any of the runs.
-std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, const CascadeParams& params,
+/// options) gives them. Throws what RunScenario would throw for any of the runs, and
+/// std::invalid_argument when !CanRunInLanes(params).
+std::vector<ScenarioFigures> RunScenariosInLanes(std::span<const LaneRun> runs, const ControllerParams& params,
                                                  const SimulationOptions& options);
 
 }  // namespace quadtune

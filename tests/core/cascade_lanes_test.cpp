@@ -1,5 +1,5 @@
-// core/cascade_lanes: kLanes cascade controllers as SIMD lanes give, lane by lane and bit for bit, the
-// commands of CascadeController (which the closed-loop tests check against physics) — in flight with a
+// core/cascade_lanes: kLanes cascade (DCLIPID) controllers as SIMD lanes give, lane by lane and bit for
+// bit, the commands of CascadeController (DclipidController), which the closed-loop tests check against physics — in flight with a
 // different airframe per lane, through the mixer's desaturation, yaw wrapping, and on the states where
 // the scalar code branches (libm's atan2 on the axes, gimbal lock, NaN).
 #include "core/cascade_lanes.hpp"
@@ -43,7 +43,7 @@ std::optional<std::string> FirstDifference(const double (&lanes)[4][kLanes], con
       const double a = lanes[i][v], b = scalar[v][i];
       if (!(a == b || (std::isnan(a) && std::isnan(b))) || std::signbit(a) != std::signbit(b)) {
         char text[160];
-        std::snprintf(text, sizeof text, "lane %d rotor %d: lanes %.17g, CascadeController %.17g", v, i, a, b);
+        std::snprintf(text, sizeof text, "lane %d rotor %d: lanes %.17g, scalar controller %.17g", v, i, a, b);
         return text;
       }
     }
@@ -54,10 +54,11 @@ std::optional<std::string> FirstDifference(const double (&lanes)[4][kLanes], con
 // Flies the four airframes, each with its own Plant, once under four CascadeControllers and once under
 // one CascadeLanes, for `steps` 1 ms steps; the setpoints switch to `second` half-way. Every command must
 // match. Returns how many updates had at least one lane in the mixer's desaturation (off the exact inverse).
-int ExpectSameFlight(const CascadeParams& params, const LaneAirframes& airframes, const LaneSetpoints& first,
+template <class Controller = CascadeController, class Params>
+int ExpectSameFlight(const Params& params, const LaneAirframes& airframes, const LaneSetpoints& first,
                      const LaneSetpoints& second, int steps) {
   std::vector<Plant> scalar_plants, lane_plants;
-  std::vector<CascadeController> controllers;
+  std::vector<Controller> controllers;
   for (int v = 0; v < kLanes; ++v) {
     scalar_plants.emplace_back(airframes[v], 1e-3);
     lane_plants.emplace_back(airframes[v], 1e-3);
@@ -122,6 +123,19 @@ TEST(CascadeLanes, SameCommandsWithSlowerOuterLoopsAndOtherGains) {
   ExpectSameFlight(params, FourAirframes(), first, second, 4000);
 }
 
+// DCLIPID: the tanh outer laws (|K·e/V| above 0.625, where Tanh takes libm's exp) and the HSIC-PID rate
+// loop through its states, on the same four airframes; both presets.
+TEST(CascadeLanes, DclipidFliesTheSameCommandsAsFourDclipidControllers) {
+  const LaneSetpoints first{At(1, 1, 1, 0), At(-2, 0.5, 3, 3.0), At(0.5, -1, -0.5, -3.1), At(4, -4, 2, 1.0)};
+  const LaneSetpoints second{At(0, 0, 0, 0), At(-2, 0.5, 3, -3.0), At(0.5, -1, -0.5, 3.1), At(-4, 4, 0, -2.5)};
+  DclipidParams params;
+  EXPECT_GT(ExpectSameFlight<DclipidController>(params, FourAirframes(), first, second, 6000), 50);
+  params.preset = HsicPreset::kPaperLiteral;
+  params.loop_rates_hz = {.position_hz = 125.0, .attitude_hz = 250.0, .rate_hz = 1000.0};
+  params.rate_roll.kd = 0.05;
+  ExpectSameFlight<DclipidController>(params, FourAirframes(), first, second, 4000);
+}
+
 TEST(CascadeLanes, ThePaperFormOnly) {
   CascadeParams px4;
   px4.velocity.thrust_form = ThrustForm::kPx4;
@@ -131,6 +145,12 @@ TEST(CascadeLanes, ThePaperFormOnly) {
   CascadeParams bad;
   bad.rate_limits.output_limit = -1.0;
   EXPECT_THROW(CascadeLanes(test::PaperAirframe(), bad), std::invalid_argument);
+  DclipidParams dclipid_px4, inverted_bands;
+  dclipid_px4.velocity.thrust_form = ThrustForm::kPx4;
+  EXPECT_FALSE(CascadeLanes::Supports(dclipid_px4));
+  EXPECT_THROW(CascadeLanes(test::PaperAirframe(), dclipid_px4), std::invalid_argument);
+  inverted_bands.error_small_rad_s = 6.0;  // above error_large_rad_s: DclipidParams::Validate refuses it
+  EXPECT_THROW(CascadeLanes(test::PaperAirframe(), inverted_bands), std::invalid_argument);
 }
 
 // One update on states where the scalar code branches: exact hover (every atan2 on an axis), pitch at

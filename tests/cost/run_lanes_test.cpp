@@ -59,10 +59,17 @@ void ExpectSameFigures(const ScenarioFigures& lanes, const ScenarioFigures& scal
     }
   }
   ASSERT_EQ(lanes.arrival.has_value(), scalar.arrival.has_value());
+  if (scalar.arrival) {
+    EXPECT_TRUE(SameBits(lanes.arrival->arrival_time_s, scalar.arrival->arrival_time_s));
+  }
+  ASSERT_EQ(lanes.hsic_state_counts.has_value(), scalar.hsic_state_counts.has_value());
+  if (scalar.hsic_state_counts) {
+    EXPECT_EQ(*lanes.hsic_state_counts, *scalar.hsic_state_counts);
+  }
 }
 
 void ExpectLanesAsRunScenario(const std::vector<Airframe>& plants, const Airframe& model,
-                              const std::vector<Scenario>& scenarios, const CascadeParams& params) {
+                              const std::vector<Scenario>& scenarios, const ControllerParams& params) {
   std::vector<LaneRun> runs;
   for (std::size_t i = 0; i < plants.size(); ++i) runs.push_back({&plants[i], &model, &scenarios[i]});
   const SimulationOptions options;
@@ -99,6 +106,19 @@ TEST(RunScenariosInLanes, FourKindsOfScenarioOnSpreadLaggedAirframesAsRunScenari
   ExpectLanesAsRunScenario(plants, nominal, scenarios, CascadeParams{});
 }
 
+// DCLIPID, with its HSIC state counts; its default gains fly the paper airframe's ideal motors (with
+// T_m 20 ms and τ 4 ms they tip over: the diverging run is a case too).
+TEST(RunScenariosInLanes, DclipidRunsAsRunScenarioWithTheirHsicStateCounts) {
+  const Airframe nominal = test::PaperAirframe();
+  Airframe heavier = nominal;
+  heavier.mass_kg = 2.3;
+  const Airframe lagged = test::GoldenAirframe();
+  const std::vector<Airframe> plants{nominal, heavier, lagged, nominal};
+  const std::vector<Scenario> scenarios{PaperStepScenario(), Shortened(PaperSineScenario(), 12.0), PaperStepScenario(),
+                                        Shortened(PaperWindHoverScenario(), 9.0)};
+  ExpectLanesAsRunScenario(plants, nominal, scenarios, DclipidParams{});
+}
+
 TEST(RunScenariosInLanes, FewerRunsThanLanesAndADivergingRun) {
   const Airframe nominal = test::PaperAirframe();
   Airframe weak = nominal;  // cannot lift itself: falls until the position limit ends the run
@@ -111,12 +131,17 @@ TEST(RunScenariosInLanes, FewerRunsThanLanesAndADivergingRun) {
             SimulationStatus::kPositionRunaway);
 }
 
-TEST(RunScenariosInLanes, OtherFormsAndFamiliesStayScalar) {
+TEST(RunScenariosInLanes, PidAndTheFirmwareFormsStayScalar) {
   CascadeParams px4;
   px4.velocity.thrust_form = ThrustForm::kPx4;
   EXPECT_FALSE(CanRunInLanes(px4));
-  EXPECT_FALSE(CanRunInLanes(DclipidParams{}));
+  EXPECT_FALSE(CanRunInLanes(PidControllerParams{}));
   EXPECT_TRUE(CanRunInLanes(CascadeParams{}));
+  EXPECT_TRUE(CanRunInLanes(DclipidParams{}));
+  const Airframe airframe = test::PaperAirframe();
+  const Scenario step = PaperStepScenario();
+  const LaneRun run{&airframe, &airframe, &step};
+  EXPECT_THROW(RunScenariosInLanes({&run, 1}, PidControllerParams{}, SimulationOptions{}), std::invalid_argument);
 }
 
 // The objective of a robust problem (spread airframes × two scenarios = 10 runs, so batches of 4, 4, 2):
