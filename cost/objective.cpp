@@ -193,7 +193,12 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
   // Work items: the margin loops, then the runs (longest first) one by one, or kLanes at a time as SIMD
   // lanes where the controller has a lane form (the same figures to the bit, faster).
   const ControllerParams* p = params ? &*params : nullptr;
-  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p);
+  // A four-lane step costs 1.3-1.8 one-vehicle steps (bench/README.md), so lanes pay when they fill:
+  // with one thread from two runs on, with T threads once there are more runs than T − 1 full batches
+  // (fewer runs fly faster one by one on the threads).
+  const std::size_t lane_threads = static_cast<std::size_t>(std::max(threads, 1));
+  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p) && run_order_.size() >= 2 &&
+                     run_order_.size() > static_cast<std::size_t>(kLanes) * (lane_threads - 1);
   const std::size_t width = lanes ? static_cast<std::size_t>(kLanes) : 1;
   const std::size_t batches = (run_order_.size() + width - 1) / width;
   ForEachInParallel(margin_order_.size() + batches, threads, [&](std::size_t i) {
