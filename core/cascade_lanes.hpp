@@ -38,15 +38,15 @@ class CascadeLanes {
 
   /// Lane `lane`'s controller is built for `controller_model`; then call Reset().
   void SetLaneAirframe(int lane, const Airframe& controller_model);
-  /// All lanes as after CascadeController::Reset().
+  /// All lanes as after CascadeController::Reset() (DclipidController::Reset()).
   void Reset();
   /// Clears lane `lane`'s memory (integrators, filters, setpoints; last command at hover) without touching
   /// the other lanes. The schedule stays shared, so the lane no longer matches a fresh controller: for a
   /// lane whose run has ended and that only has to stay finite.
   void ParkLane(int lane);
 
-  /// CascadeController::Update (without loop injection) for every lane: `measured` the states the
-  /// controllers see, `setpoints` one per lane; writes `command_rad_s[rotor][lane]`.
+  /// CascadeController::Update (DclipidController::Update), without loop injection, for every lane:
+  /// `measured` the states the controllers see, `setpoints` one per lane; writes `command_rad_s[rotor][lane]`.
   void Update(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], double (&command_rad_s)[4][kLanes]);
 
   [[nodiscard]] double update_rate_hz() const { return rates_.rate_hz; }
