@@ -9,7 +9,8 @@
 //    motor lag and delay, loops at 50/250/500 Hz: see px4_form_step_xyz below (figures printed), and the
 //    TUNED configs/gains/cascade_px4_x500_tuned.yaml, whose steps saturate (px4_tuned_step_xyz).
 //  * ArduPilot: configs/gains/cascade_paper_table1_ardupilot.yaml (thrust_form ardupilot, rate ki 6 so
-//    that ATC_RAT_RLL/PIT_I is representable) on the paper airframe: ardupilot_form_step_xyz.
+//    that ATC_RAT_RLL/PIT_I is representable) on the paper airframe: ardupilot_form_step_xyz; and the
+//    TUNED configs/gains/cascade_paper_table1_ardupilot_tuned.yaml (ardupilot_tuned_step_xyz).
 //
 // With the paper's form (cascade_paper_table1.yaml, thrust_form paper_eq20; ideal motors) the firmware
 // flies differently, which is what `quadtune export` warns about (figures printed by the tests):
@@ -228,9 +229,9 @@ TEST_F(ArduPilotFormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains
   }
 }
 
-// On TUNED ArduPilot-form gains, made with
+// On TUNED ArduPilot-form gains (configs/gains/cascade_paper_table1_ardupilot_tuned.yaml, made with
 //   quadtune tune --problem configs/problems/cascade_paper_ardupilot.yaml --out DIR
-// (position_p 2/2.98, velocity kp 6/7.66, attitude P 12, rate kp 67.6, ki 36.5: at ArduPilot's bounds; the
+// position_p 2/2.98, velocity kp 6/7.66, attitude P 12, rate kp 67.5, ki 36.4: at ArduPilot's bounds; the
 // steps saturate from t = 0) the (1, 1, 1) m step differs by 1.4e-5 mm: the float precision of the file.
 // History: 137 mm before ATC_ACCEL_R/P/Y_MAX = 0 was exported; 46.1 mm while the ArduPilot-form
 // controller clipped the motors (all four at 800 rad/s, no torque) and the simulator's Mixer lowered the
@@ -244,12 +245,13 @@ TEST_F(ArduPilotFormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains
 // vertical acceleration (VelocityLoop::ArduPilotAccelZ) and AC_PID rate loops with the exported FLTT and the
 // limit-flag freeze. (The PSC_ACCZ loop alone, without FLTT and the rate freeze: 3.72 mm.) Both sides now
 // share ArduPilot's laws, so this checks the conversion (A = G/J, units, file precision) and not a model.
-TEST_F(ExportRoundTrip, ArduPilotThreeAxisStepWithinOnePercentOnTunedGains) {
-  ScratchDir out;
-  ASSERT_EQ(test::Cli({"tune", "--problem", Config("problems/cascade_paper_ardupilot.yaml").string(), "--out",
-                       (out.path() / "t").string(), "--quiet"}).code,
-            0);
-  gains_ = std::get<CascadeParams>(LoadGains(out.path() / "t" / "gains.yaml", "cascade", &airframe_));
+class ArduPilotTunedRoundTrip : public ExportRoundTrip {
+ protected:
+  ArduPilotTunedRoundTrip()
+      : ExportRoundTrip("airframes/paper_table1.yaml", "gains/cascade_paper_table1_ardupilot_tuned.yaml") {}
+};
+
+TEST_F(ArduPilotTunedRoundTrip, ThreeAxisStepWithinOnePercent) {
   ASSERT_EQ(gains_.velocity.thrust_form, ThrustForm::kArduPilot);
   const Eigen::Vector3d step(1, 1, 1);
   EXPECT_LT(ThreeAxisStep<ArduPilotFormController>(step, "ardupilot_tuned_step_xyz"), kBound_m * step.maxCoeff());
