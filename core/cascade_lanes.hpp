@@ -86,7 +86,7 @@ class CascadeLanes {
   void Actuate(const LaneStates& measured, double (&command_rad_s)[4][kLanes]);
 
   LoopRates rates_;
-  VelocityLoopParams velocity_params_;
+  double tilt_limit_rad_;  // velocity_pid.tilt_limit_rad
   OuterLaw position_law_, attitude_law_;
   std::optional<HsicLanes> hsic_[3];  // DCLIPID's rate loop instead of rate_pid_
   CascadeSchedule schedule_;

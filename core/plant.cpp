@@ -62,7 +62,6 @@ Plant::Plant(const Airframe& airframe, double step_s)
 void Plant::Reset(const PlantState& state) {
   state_ = state;
   command_history_.Reset(motor_timing_.delay_steps(), state.rotor_speed_rad_s);
-  delayed_command_ = state.rotor_speed_rad_s;
   steps_ = 0;
 }
 
@@ -148,7 +147,6 @@ void Plant::Step(const Eigen::Vector4d& speed_command_rad_s, const Disturbance& 
   const double delay_fraction = motor_timing_.delay_fraction();
   const Eigen::Vector4d& newer = command_history_.Newer();
   const Eigen::Vector4d& older = delay_fraction > 0.0 ? command_history_.Older() : newer;
-  delayed_command_ = newer;
   disturbance_ = disturbance;
   for (int i = 0; i < 3; ++i) external_acceleration_[i] = disturbance.force_W_N[i] / airframe_.mass_kg;
 

@@ -150,7 +150,7 @@ class Plant {
   [[nodiscard]] const Airframe& airframe() const { return airframe_; }
   [[nodiscard]] const Mixer& mixer() const { return mixer_; }
   /// The delayed command acting at the end of the last step, for logging.
-  [[nodiscard]] const Eigen::Vector4d& delayed_command_rad_s() const { return delayed_command_; }
+  [[nodiscard]] const Eigen::Vector4d& delayed_command_rad_s() const { return command_history_.Newer(); }
 
   /// The state packed as (p, v, q, ω, Ω), for comparisons and tests.
   using Vector17 = Eigen::Matrix<double, 17, 1>;
@@ -186,7 +186,6 @@ class Plant {
   double inverse_four_hover_speed_ = 0.0;
 
   PlantState state_;
-  Eigen::Vector4d delayed_command_ = Eigen::Vector4d::Zero();
   long steps_ = 0;
 };
 

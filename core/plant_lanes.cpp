@@ -54,7 +54,6 @@ void PlantLanes::ResetLane(int lane, const Airframe& airframe, const PlantState&
   for (int w = 0; w < kLanes; ++w) any_drag_ = any_drag_ || drag_mask_[w] != 0;
 
   states_.SetLane(v, state);
-  for (int i = 0; i < 4; ++i) delayed_command_[i][v] = state.rotor_speed_rad_s[i];
   command_history_[v].Reset(motor_timing_[v].delay_steps(), state.rotor_speed_rad_s);
 }
 
@@ -93,9 +92,7 @@ void LaneStates::SetLane(int lane, const PlantState& s) {
 
 PlantState PlantLanes::LaneState(int lane) const { return states_.Lane(lane); }
 
-Eigen::Vector4d PlantLanes::DelayedCommand(int lane) const {
-  return {delayed_command_[0][lane], delayed_command_[1][lane], delayed_command_[2][lane], delayed_command_[3][lane]};
-}
+Eigen::Vector4d PlantLanes::DelayedCommand(int lane) const { return command_history_[lane].Newer(); }
 
 void PlantLanes::Step(const double (&speed_command_rad_s)[4][kLanes], const Disturbance* disturbances) {
   // The per-lane, branchy part (delay line, motor lag), as Plant::Step.
@@ -110,7 +107,6 @@ void PlantLanes::Step(const double (&speed_command_rad_s)[4][kLanes], const Dist
     const Eigen::Vector4d& newer = line.Newer();
     const Eigen::Vector4d& older = timing.delay_fraction() > 0.0 ? line.Older() : newer;
     for (int i = 0; i < 4; ++i) {
-      delayed_command_[i][v] = newer[i];
       timing.StageSpeeds(states_.rotor_speed_rad_s[i][v], older[i], newer[i], speed_start[i][v], speed_half[i][v],
                          speed_end[i][v]);
     }

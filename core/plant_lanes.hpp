@@ -19,9 +19,6 @@ namespace quadtune {
 
 inline constexpr int kLanes = 4;
 
-/// kLanes values of one quantity, one per lane.
-using LaneDoubles = double[kLanes];
-
 /// The rigid-body and rotor states of kLanes vehicles, element [i][lane] (units as PlantState).
 struct LaneStates {
   alignas(32) double position_W_m[3][kLanes];
@@ -55,7 +52,6 @@ class PlantLanes {
   [[nodiscard]] PlantState LaneState(int lane) const;
   /// As Plant::delayed_command_rad_s() for one lane.
   [[nodiscard]] Eigen::Vector4d DelayedCommand(int lane) const;
-  [[nodiscard]] double step_s() const { return step_s_; }
   [[nodiscard]] const Airframe& airframe(int lane) const { return *airframes_[lane]; }
 
  private:
@@ -81,7 +77,6 @@ class PlantLanes {
   // Per lane, as Plant holds them: the motor timing and the delay line of clamped commands.
   MotorTiming motor_timing_[kLanes];
   CommandDelayLine command_history_[kLanes];
-  alignas(32) double delayed_command_[4][kLanes] = {};
   // Constants of the derivative, per lane (as Plant's, [..][lane]).
   alignas(32) double torque_from_speed_squared_[3][4][kLanes] = {};
   alignas(32) double spin_[4][kLanes] = {};

@@ -53,9 +53,6 @@ Objective::Objective(Problem problem) : problem_(std::move(problem)) {
     margin_options_ = CoarseMarginOptions(problem_.initial, problem_.simulation.physics_rate_hz);
     margin_check_ = problem_.limits.margins.Tightened(problem_.limits.margin_guard);
     margin_options_.Validate();
-    // Measured before the runs: the position loops' dwells are the longest tasks.
-    margin_order_.resize(problem_.limits.margin_loops.size());
-    std::iota(margin_order_.begin(), margin_order_.end(), 0);
   }
 }
 
@@ -189,7 +186,9 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
   }
   const std::size_t run_count = problem_.scenarios.size() * plants_.size();
   std::vector<RunCost> runs(run_count);
-  std::vector<LoopMargins> margins(margin_order_.size());
+  // The margin loops are measured first: the position loops' dwells are the longest tasks.
+  const std::size_t margin_loops = problem_.limits.HasMarginLimits() ? problem_.limits.margin_loops.size() : 0;
+  std::vector<LoopMargins> margins(margin_loops);
   // Work items: the margin loops, then the runs (longest first) one by one, or kLanes at a time as SIMD
   // lanes where the controller has a lane form (the same figures to the bit, faster).
   const ControllerParams* p = params ? &*params : nullptr;
@@ -201,13 +200,12 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
                      run_order_.size() > static_cast<std::size_t>(kLanes) * (lane_threads - 1);
   const std::size_t width = lanes ? static_cast<std::size_t>(kLanes) : 1;
   const std::size_t batches = (run_order_.size() + width - 1) / width;
-  ForEachInParallel(margin_order_.size() + batches, threads, [&](std::size_t i) {
-    if (i < margin_order_.size()) {
-      const std::size_t loop = margin_order_[i];
-      margins[loop] = EstimateMargins(p, problem_.limits.margin_loops[loop]);
+  ForEachInParallel(margin_loops + batches, threads, [&](std::size_t i) {
+    if (i < margin_loops) {
+      margins[i] = EstimateMargins(p, problem_.limits.margin_loops[i]);
       return;
     }
-    const std::size_t first = (i - margin_order_.size()) * width;
+    const std::size_t first = (i - margin_loops) * width;
     const std::span<const std::size_t> batch(run_order_.data() + first, std::min(width, run_order_.size() - first));
     if (lanes) {
       FlyInLanes(*p, batch, runs);

@@ -102,7 +102,6 @@ class Objective {
   std::vector<int> tuned_index_;        // position of each tuned parameter in full_
   std::vector<std::pair<int, int>> tie_index_;  // (follower, leader) positions in full_
   Eigen::VectorXd full_initial_;
-  std::vector<std::size_t> margin_order_;  // the margin loops, measured first
   std::vector<std::size_t> run_order_;     // the runs (term × spread + plant), longest scenario first
   bool use_lanes_ = true;
   MarginOptions margin_options_;
