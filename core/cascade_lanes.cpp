@@ -25,17 +25,12 @@ struct EulerLanes {
     const EulerRotationElements r = EulerElementsFromQuaternion(q[0][v], q[1][v], q[2][v], q[3][v]);
     r11[v] = r.r11, r21[v] = r.r21, r32[v] = r.r32, r33[v] = r.r33;
     e.sin_pitch[v] = r.sin_pitch, e.cos_pitch[v] = r.cos_pitch;
+    const EulerSinCos sc = EulerSinCosFromElements(r);  // replaced below in gimbal lock
+    e.sin_roll[v] = sc.sin_roll, e.cos_roll[v] = sc.cos_roll, e.sin_yaw[v] = sc.sin_yaw, e.cos_yaw[v] = sc.cos_yaw;
   }
   Atan2Lanes<kLanes>(r32, r33, e.roll);
   Atan2Lanes<kLanes>(e.sin_pitch, e.cos_pitch, e.pitch);
   Atan2Lanes<kLanes>(r21, r11, e.yaw);
-  for (int v = 0; v < kLanes; ++v) {
-    e.sin_roll[v] = r32[v] / e.cos_pitch[v];
-    e.cos_roll[v] = r33[v] / e.cos_pitch[v];
-    const double inv = 1.0 / std::sqrt(r11[v] * r11[v] + r21[v] * r21[v]);
-    e.sin_yaw[v] = r21[v] * inv;
-    e.cos_yaw[v] = r11[v] * inv;
-  }
   for (int v = 0; v < kLanes; ++v) {
     if (e.cos_pitch[v] > kGimbalLockCosPitch) continue;
     const EulerAngles a = EulerFromQuaternion(Eigen::Vector4d(q[0][v], q[1][v], q[2][v], q[3][v]));
@@ -127,7 +122,7 @@ void CascadeLanes::HsicLanes::ClearLane(int lane) {
 }
 
 CascadeLanes::CascadeLanes(const Airframe& controller_model, const LoopRates& rates, const VelocityLoopParams& velocity)
-    : rates_(rates), velocity_params_(velocity), schedule_(rates) {
+    : rates_(rates), tilt_limit_rad_(velocity.tilt_limit_rad), schedule_(rates) {
   if (velocity.thrust_form != ThrustForm::kPaperEq20) {
     throw std::invalid_argument("CascadeLanes: velocity_pid.thrust_form must be paper_eq20, not " +
                                 std::string(ThrustFormName(velocity.thrust_form)));
@@ -211,7 +206,7 @@ void CascadeLanes::ParkLane(int lane) {
     }
     for (int a = 0; a < 3; ++a) velocity_pid_[a].Update(velocity_sp[a], s.velocity_W_m_s[a], velocity_first_, u[a]);
     velocity_first_ = false;
-    const double tilt_limit = velocity_params_.tilt_limit_rad;
+    const double tilt_limit = tilt_limit_rad_;
     alignas(32) double forward[kLanes], lateral[kLanes], vertical[kLanes], horizontal[kLanes];
     for (int v = 0; v < kLanes; ++v) {
       const double g = gravity_m_s2_[v];

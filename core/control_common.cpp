@@ -8,19 +8,19 @@
 namespace quadtune {
 
 EulerAngles EulerFromQuaternion(const Eigen::Vector4d& q) {
-  const auto [r11, r21, r31, r32, r33, sin_pitch, cos_pitch] = EulerElementsFromQuaternion(q[0], q[1], q[2], q[3]);
+  const EulerRotationElements r = EulerElementsFromQuaternion(q[0], q[1], q[2], q[3]);
   EulerAngles e;
-  e.sin_pitch = sin_pitch;
-  e.cos_pitch = cos_pitch;
-  e.roll_rad = Atan2(r32, r33);
+  e.sin_pitch = r.sin_pitch;
+  e.cos_pitch = r.cos_pitch;
+  e.roll_rad = Atan2(r.r32, r.r33);
   e.pitch_rad = Atan2(e.sin_pitch, e.cos_pitch);  // = asin(sin θ) on a unit quaternion
-  e.yaw_rad = Atan2(r21, r11);
+  e.yaw_rad = Atan2(r.r21, r.r11);
   if (e.cos_pitch > kGimbalLockCosPitch) {
-    e.sin_roll = r32 / e.cos_pitch;
-    e.cos_roll = r33 / e.cos_pitch;
-    const double inv = 1.0 / std::sqrt(r11 * r11 + r21 * r21);
-    e.sin_yaw = r21 * inv;
-    e.cos_yaw = r11 * inv;
+    const EulerSinCos sc = EulerSinCosFromElements(r);
+    e.sin_roll = sc.sin_roll;
+    e.cos_roll = sc.cos_roll;
+    e.sin_yaw = sc.sin_yaw;
+    e.cos_yaw = sc.cos_yaw;
   } else {  // gimbal lock: fall back to the angles themselves
     e.sin_roll = std::sin(e.roll_rad);
     e.cos_roll = std::cos(e.roll_rad);

@@ -46,6 +46,14 @@ inline EulerRotationElements EulerElementsFromQuaternion(double w, double x, dou
 }
 /// Below this cos θ EulerFromQuaternion takes sin/cos of the angles instead of dividing by cos θ.
 inline constexpr double kGimbalLockCosPitch = 1e-9;
+/// sin φ, cos φ, sin ψ, cos ψ read off the elements (meaningful above kGimbalLockCosPitch).
+struct EulerSinCos {
+  double sin_roll, cos_roll, sin_yaw, cos_yaw;
+};
+inline EulerSinCos EulerSinCosFromElements(const EulerRotationElements& r) {
+  const double inv = 1.0 / std::sqrt(r.r11 * r.r11 + r.r21 * r.r21);
+  return {r.r32 / r.cos_pitch, r.r33 / r.cos_pitch, r.r21 * inv, r.r11 * inv};
+}
 
 /// Wraps an angle to (−π, π].
 double WrapAngle(double angle_rad);
