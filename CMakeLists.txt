@@ -19,6 +19,15 @@ function(quadtune_warnings target)
                                            -Wno-sign-conversion -Werror)
 endfunction()
 
+# GCC 12 reports a false -Wrestrict inside std::string's operator+("literal", string) at -O2
+# (GCC bug 105651); the text-building code above cost/ is full of that idiom.
+function(quadtune_text_warnings target)
+  quadtune_warnings(${target})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
+endfunction()
+
 if(QUADTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -31,9 +40,17 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 # Where the shared reference data lives (../shared beside the checkout); tests skip when it is absent.
 set(QUADTUNE_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Path to the shared/ folder")
 
+# The layers, each knowing only those before it (docs/architecture.md "Folders"; checked by
+# tests/layout_test.cpp):
+#   core → analysis → cost → optimize → io → firmware, study → report → app
 add_subdirectory(core)
+add_subdirectory(analysis)
 add_subdirectory(cost)
 add_subdirectory(optimize)
+add_subdirectory(io)
+add_subdirectory(firmware)
+add_subdirectory(study)
+add_subdirectory(report)
 add_subdirectory(app)
 
 if(QUADTUNE_BUILD_TESTS)

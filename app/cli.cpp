@@ -5,10 +5,10 @@
 #include <vector>
 
 #include "app/compare_command.hpp"
-#include "app/config_paths.hpp"
+#include "io/config_paths.hpp"
 #include "app/export_command.hpp"
 #include "app/identify_command.hpp"
-#include "app/input_error.hpp"
+#include "io/input_error.hpp"
 #include "app/simulate_command.hpp"
 #include "app/tune_command.hpp"
 

@@ -1,6 +1,6 @@
 #include "app/command_line.hpp"
 
-#include "app/input_error.hpp"
+#include "io/input_error.hpp"
 
 namespace quadtune::app {
 

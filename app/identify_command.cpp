@@ -12,12 +12,12 @@
 
 #include "app/command_line.hpp"
 #include "app/cli.hpp"
-#include "app/input_error.hpp"
-#include "app/json_writer.hpp"
-#include "app/motor_log.hpp"
-#include "app/number_text.hpp"
-#include "app/output_file.hpp"
-#include "app/plot.hpp"
+#include "io/input_error.hpp"
+#include "io/json_writer.hpp"
+#include "io/motor_log.hpp"
+#include "io/number_text.hpp"
+#include "io/output_file.hpp"
+#include "report/plot.hpp"
 #include "optimize/motor_identification.hpp"
 
 namespace po = boost::program_options;

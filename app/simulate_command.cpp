@@ -8,15 +8,15 @@
 #include <boost/program_options.hpp>
 
 #include "app/command_line.hpp"
-#include "app/airframe_file.hpp"
+#include "io/airframe_file.hpp"
 #include "app/cli.hpp"
-#include "app/config_paths.hpp"
-#include "app/gains_file.hpp"
-#include "app/input_error.hpp"
-#include "app/output_file.hpp"
-#include "app/plot.hpp"
-#include "app/report.hpp"
-#include "app/trajectory_csv.hpp"
+#include "io/config_paths.hpp"
+#include "io/gains_file.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "report/plot.hpp"
+#include "report/simulate_report.hpp"
+#include "io/trajectory_csv.hpp"
 #include "core/replay.hpp"
 #include "cost/run.hpp"
 #include "cost/scenario.hpp"
@@ -113,13 +113,13 @@ class Recorder {
     }
   }
   [[nodiscard]] long rows() const { return rows_; }
-  [[nodiscard]] const PlotSeries& series() const { return series_; }
+  [[nodiscard]] const PositionSeries& series() const { return series_; }
 
  private:
   std::optional<TrajectoryCsvWriter> writer_;
   bool plot_ = false;
   bool with_setpoint_ = false;
-  PlotSeries series_;
+  PositionSeries series_;
   long rows_ = 0;
 };
 

@@ -15,18 +15,18 @@
 #include <unistd.h>
 
 #include "app/command_line.hpp"
-#include "app/checkpoint.hpp"
+#include "io/checkpoint.hpp"
 #include "app/cli.hpp"
-#include "app/config_paths.hpp"
-#include "app/gains_file.hpp"
-#include "app/input_error.hpp"
-#include "app/manifest.hpp"
-#include "app/number_text.hpp"
-#include "app/output_file.hpp"
-#include "app/plot.hpp"
-#include "app/problem_file.hpp"
-#include "app/sha256.hpp"
-#include "app/tune_report.hpp"
+#include "io/config_paths.hpp"
+#include "io/gains_file.hpp"
+#include "io/input_error.hpp"
+#include "io/manifest.hpp"
+#include "io/number_text.hpp"
+#include "io/output_file.hpp"
+#include "report/plot.hpp"
+#include "io/problem_file.hpp"
+#include "io/sha256.hpp"
+#include "report/tune_report.hpp"
 #include "cost/objective.hpp"
 #include "cost/run.hpp"
 #include "optimize/tuner.hpp"
@@ -267,7 +267,7 @@ class ProgressLine {
 // ---- before/after runs on the nominal airframe ----
 
 struct Recorder {
-  PlotSeries series;
+  PositionSeries series;
   void operator()(const Sample& s) {
     series.time_s.push_back(s.time_s);
     for (int i = 0; i < 3; ++i) {
@@ -279,7 +279,7 @@ struct Recorder {
 
 struct Flown {
   ScenarioFigures figures;
-  PlotSeries series;
+  PositionSeries series;
 };
 
 Flown Fly(const Problem& problem, const ControllerParams& params, const Scenario& scenario) {

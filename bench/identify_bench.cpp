@@ -7,7 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "app/motor_log.hpp"
+#include "io/motor_log.hpp"
 #include "optimize/motor_identification.hpp"
 #include "tests/optimize/synthetic_motor_log.hpp"
 
@@ -29,7 +29,7 @@ void BM_IdentifyReadLog_SoV5(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    app::MotorLog log = app::ReadMotorLog(path, {});
+    quadtune::MotorLog log = quadtune::ReadMotorLog(path, {});
     benchmark::DoNotOptimize(log);
   }
   state.SetItemsProcessed(state.iterations() * 8409);
@@ -43,7 +43,7 @@ void BM_Identify_SoV5(benchmark::State& state) {
     state.SkipWithError(("shared data not found: " + path.string()).c_str());
     return;
   }
-  const app::MotorLog log = app::ReadMotorLog(path, {});
+  const quadtune::MotorLog log = quadtune::ReadMotorLog(path, {});
   for (auto _ : state) {
     MotorIdentificationSummary s = IdentifyMotor(log.channels);
     benchmark::DoNotOptimize(s);

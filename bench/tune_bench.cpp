@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "app/problem_file.hpp"
+#include "io/problem_file.hpp"
 #include "cost/objective.hpp"
 #include "optimize/tuner.hpp"
 
@@ -18,7 +18,7 @@ namespace quadtune {
 namespace {
 
 void BM_Tune(benchmark::State& state, const char* problem) {
-  const app::ProblemFile file = app::ReadProblemFile(app::ResolveProblemPath(problem));
+  const quadtune::ProblemFile file = quadtune::ReadProblemFile(quadtune::ResolveProblemPath(problem));
   TunerOptions options = file.options;
   options.threads = static_cast<int>(state.range(0));
   if (const char* budget = std::getenv("QUADTUNE_TUNE_BENCH_BUDGET"); budget != nullptr && std::atoi(budget) >= 2) {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/airframe.hpp"
-#include "cost/margins.hpp"
+#include "analysis/margins.hpp"
 #include "cost/run.hpp"
 #include "cost/scenario.hpp"
 

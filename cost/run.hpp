@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/airframe.hpp"
+#include "core/controller_family.hpp"
 #include "core/cascade_controller.hpp"
 #include "core/dclipid_controller.hpp"
 #include "core/pid_controller.hpp"
@@ -19,14 +20,6 @@
 #include "cost/scenario.hpp"
 
 namespace quadtune {
-
-/// The parameters of one controller family; the family is the alternative held.
-using ControllerParams = std::variant<PidControllerParams, CascadeParams, DclipidParams>;
-
-/// "pid", "cascade" or "dclipid".
-std::string FamilyName(const ControllerParams& params);
-/// Default parameters of a family by name; throws std::invalid_argument for an unknown name.
-ControllerParams DefaultParams(const std::string& family);
 
 struct ScenarioFigures {
   SimulationResult result;
@@ -63,21 +56,6 @@ class ScenarioMeter {
   long samples_ = 0, saturated_ = 0;
   double effort_sum_squared_ = 0.0;
 };
-
-/// Builds the controller of `params` for `controller_model` and calls `run(controller)`.
-template <class Run>
-auto WithController(const Airframe& controller_model, const ControllerParams& params, Run&& run) {
-  return std::visit(
-      [&](const auto& p) {
-        using P = std::decay_t<decltype(p)>;
-        using C = std::conditional_t<std::is_same_v<P, CascadeParams>, CascadeController,
-                                     std::conditional_t<std::is_same_v<P, DclipidParams>, DclipidController,
-                                                        PidController>>;
-        C controller(controller_model, p);
-        return run(controller);
-      },
-      params);
-}
 
 /// Flies `scenario`: the plant is `plant_airframe` (with the scenario's drag if it has none), the
 /// controller is built for `controller_model` (they differ when robustness spreads perturb the plant).

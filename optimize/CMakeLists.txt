@@ -1,6 +1,6 @@
-# optimize/: the identifier (Ceres fit of the motor/ESC model to logged steps) and, later, the tuner.
+# optimize/: the identifier (Ceres fit of the motor/ESC model to logged steps) and the tuner (NLopt).
 # Depends on cost/ and core/ (plus Ceres, linked here only and kept out of the public headers).
-# The identifier uses only cost/'s header-only motor residuals, so it links quadtune_core alone.
+# The identifier uses only its own header-only motor residuals, so it links quadtune_core alone.
 find_package(Ceres 2.1 REQUIRED)
 
 # motor_identification.cpp is the only translation unit that includes Ceres (slow to compile).

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "core/airframe.hpp"
-#include "cost/motor_residuals.hpp"
+#include "optimize/motor_residuals.hpp"
 #include "optimize/motor_steps.hpp"
 
 namespace quadtune {

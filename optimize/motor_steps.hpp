@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cost/motor_residuals.hpp"
+#include "optimize/motor_residuals.hpp"
 
 namespace quadtune {
 

@@ -1,5 +1,5 @@
 # tests/: one GoogleTest executable built from every tests/**/*.cpp. It mirrors the source tree
-# (tests/core for core/, tests/cost for cost/, tests/app for app/) and links whichever project
+# (tests/core for core/, tests/io for io/, tests/app for app/, ...) and links whichever project
 # libraries exist, so new test folders need no change here.
 find_package(GTest REQUIRED)
 include(GoogleTest)

@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "app/airframe_file.hpp"
-#include "app/gains_file.hpp"
-#include "app/trajectory_csv.hpp"
+#include "io/airframe_file.hpp"
+#include "io/gains_file.hpp"
+#include "io/trajectory_csv.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/test_data.hpp"
 

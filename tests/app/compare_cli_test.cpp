@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include "app/airframe_file.hpp"
-#include "app/gains_file.hpp"
-#include "app/paper_numbers.hpp"
+#include "io/airframe_file.hpp"
+#include "io/gains_file.hpp"
+#include "study/paper_numbers.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/test_data.hpp"
 

@@ -6,11 +6,11 @@
 #include <gtest/gtest.h>
 
 #include "app/cli.hpp"
-#include "app/export_ardupilot_file.hpp"
-#include "app/export_betaflight_file.hpp"
-#include "app/export_c_file.hpp"
-#include "app/export_parameters.hpp"
-#include "app/export_px4_file.hpp"
+#include "firmware/ardupilot_file.hpp"
+#include "firmware/betaflight_file.hpp"
+#include "firmware/c_file.hpp"
+#include "firmware/parameters.hpp"
+#include "firmware/px4_file.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/test_data.hpp"
 

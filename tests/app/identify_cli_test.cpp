@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/airframe_file.hpp"
+#include "io/airframe_file.hpp"
 #include "app/cli.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/optimize/synthetic_motor_log.hpp"

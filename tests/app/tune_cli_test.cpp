@@ -13,10 +13,10 @@
 #include <gtest/gtest.h>
 
 #include "app/cli.hpp"
-#include "app/gains_file.hpp"
-#include "app/problem_file.hpp"
-#include "app/sha256.hpp"
-#include "cost/margins.hpp"
+#include "io/gains_file.hpp"
+#include "io/problem_file.hpp"
+#include "io/sha256.hpp"
+#include "analysis/margins.hpp"
 #include "cost/objective.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/test_data.hpp"

@@ -17,9 +17,9 @@
 
 #include <gtest/gtest.h>
 
-#include "app/airframe_file.hpp"
-#include "app/export_c_form.hpp"
-#include "app/gains_file.hpp"
+#include "io/airframe_file.hpp"
+#include "firmware/c_form.hpp"
+#include "io/gains_file.hpp"
 #include "core/dclipid_controller.hpp"
 #include "core/simulator.hpp"
 #include "dclipid.h"
@@ -40,9 +40,9 @@ std::string Sci(double v) {
 std::filesystem::path Config(const std::string& relative) { return test::SourceDir() / "configs" / relative; }
 
 // dclipid_params_t from the export plan (the same values `quadtune export --format c` writes).
-dclipid_params_t ParamsFromPlan(const app::ExportPlan& plan) {
+dclipid_params_t ParamsFromPlan(const quadtune::ExportPlan& plan) {
   std::map<std::string, double> v;
-  for (const app::FirmwareParameter& p : plan.parameters) v[p.name] = p.value;
+  for (const quadtune::FirmwareParameter& p : plan.parameters) v[p.name] = p.value;
   auto f = [&](const std::string& name) {
     EXPECT_TRUE(v.count(name)) << name;
     return static_cast<float>(v[name]);
@@ -213,8 +213,8 @@ TEST(DclipidC, ResetStartsInHover) {
 // The bundled header (generated from the bundled gains) compiled into the C module, against the C++
 // controller built from the same gains file: the whole path gains YAML → export → C compiler → step.
 TEST(DclipidC, BundledModuleAgreesWithCppOnThePaperStep) {
-  const Airframe airframe = app::LoadAirframe(Config("airframes/paper_table1.yaml"));
-  const auto params = std::get<DclipidParams>(app::LoadGains(Config("gains/dclipid_paper_table1.yaml"), "dclipid", &airframe));
+  const Airframe airframe = quadtune::LoadAirframe(Config("airframes/paper_table1.yaml"));
+  const auto params = std::get<DclipidParams>(quadtune::LoadGains(Config("gains/dclipid_paper_table1.yaml"), "dclipid", &airframe));
   dclipid_module_arm();
   const TwinRun run = FlyStep(airframe, params, ModuleStep, nullptr, {1, 1, 1}, 10.0);
   EXPECT_FALSE(run.diverged);
@@ -227,11 +227,11 @@ TEST(DclipidC, BundledModuleAgreesWithCppOnThePaperStep) {
 
 // Loops at 50/250/500 Hz (the schedule) and the paper_literal rule table, through the export plan.
 TEST(DclipidC, AgreesWithCppWithDividedLoopRatesAndBothPresets) {
-  const Airframe airframe = app::LoadAirframe(Config("airframes/px4_x500.yaml"));
-  auto params = std::get<DclipidParams>(app::LoadGains(Config("gains/dclipid_px4_x500.yaml"), "dclipid", &airframe));
+  const Airframe airframe = quadtune::LoadAirframe(Config("airframes/px4_x500.yaml"));
+  auto params = std::get<DclipidParams>(quadtune::LoadGains(Config("gains/dclipid_px4_x500.yaml"), "dclipid", &airframe));
   for (HsicPreset preset : {HsicPreset::kCanonical, HsicPreset::kPaperLiteral}) {
     params.preset = preset;
-    LocalC c{.params = ParamsFromPlan(app::ConvertToDclipidC(params, airframe)), .state = {}};
+    LocalC c{.params = ParamsFromPlan(quadtune::ConvertToDclipidC(params, airframe)), .state = {}};
     EXPECT_EQ(c.params.attitude_every, 2);
     EXPECT_EQ(c.params.position_every, 5);
     dclipid_reset(&c.state, &c.params);

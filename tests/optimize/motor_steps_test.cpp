@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cost/motor_residuals.hpp"
+#include "optimize/motor_residuals.hpp"
 
 namespace quadtune {
 namespace {

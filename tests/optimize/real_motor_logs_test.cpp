@@ -20,7 +20,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/motor_log.hpp"
+#include "io/motor_log.hpp"
 #include "optimize/motor_identification.hpp"
 #include "tests/test_data.hpp"
 
@@ -33,7 +33,7 @@ const char* kLog258 = "data/motor-logs/LOG00258_motors_extract.csv";
 TEST(RealMotorLogs, SoV5UpStepGapsAreFlaggedAndTheDownStepsFallInTheSanityRange) {
   const auto path = test::SharedPath(kSoV5);
   QUADTUNE_REQUIRE_SHARED_FILE(path);
-  const app::MotorLog log = app::ReadMotorLog(path, {});
+  const quadtune::MotorLog log = quadtune::ReadMotorLog(path, {});
   EXPECT_EQ(log.format, "rcbenchmark");
   EXPECT_EQ(log.rows, 8409);
   EXPECT_EQ(log.speed_columns[0], "Motor Optical Speed (rad/s)");  // the electrical column is all zero
@@ -93,7 +93,7 @@ TEST(RealMotorLogs, SoV5UpStepGapsAreFlaggedAndTheDownStepsFallInTheSanityRange)
 TEST(RealMotorLogs, Log00258PulsesFallInTheSanityRange) {
   const auto path = test::SharedPath(kLog258);
   QUADTUNE_REQUIRE_SHARED_FILE(path);
-  app::MotorLogRequest request;
+  quadtune::MotorLogRequest request;
   request.format = "csv";
   request.time_column = "time_s";
   request.command_columns = {"motor[0]", "motor[1]", "motor[2]", "motor[3]"};
@@ -102,7 +102,7 @@ TEST(RealMotorLogs, Log00258PulsesFallInTheSanityRange) {
   request.speed_unit = "rad_s";
   request.start_s = 1.4;
   request.end_s = 2.1;
-  const app::MotorLog log = app::ReadMotorLog(path, request);
+  const quadtune::MotorLog log = quadtune::ReadMotorLog(path, request);
   ASSERT_EQ(log.channels.size(), 4u);
   MotorIdentificationOptions options;
   options.separate_fall = false;

@@ -1,0 +1,122 @@
+#include "io/checkpoint.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+
+#include "io/input_error.hpp"
+#include "io/number_text.hpp"
+
+namespace quadtune {
+namespace {
+
+std::string NumberText(double value) { return ShortestText(value); }  // "inf", "-inf", "nan" included
+
+std::optional<double> ParseStored(const std::string& text) {
+  if (text == "inf") return INFINITY;
+  if (text == "-inf") return -INFINITY;
+  if (text == "nan") return NAN;
+  return ParseNumber(text);
+}
+
+std::vector<std::string> SplitCommas(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) {
+    cells.push_back(line.substr(start, comma - start));
+  }
+  cells.push_back(line.substr(start));
+  return cells;
+}
+
+std::string Header(const std::vector<std::string>& names) {
+  std::string header;
+  for (const std::string& name : names) header += name + ",";
+  return header + "cost,g";
+}
+
+}  // namespace
+
+std::string CheckpointFirstLine(const std::string& fingerprint) {
+  return "# quadtune tune checkpoint v1 fingerprint=" + fingerprint;
+}
+
+Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string& fingerprint,
+                       const std::vector<std::string>& names)
+    : path_(std::move(path)) {
+  const std::string first = CheckpointFirstLine(fingerprint), header = Header(names);
+  if (mode == Mode::kResume) {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) throw MakeInputError(path_, 0, "", "the checkpoint of a stopped run (to --resume it)", "no such file");
+    std::string line;
+    std::getline(in, line);
+    if (!line.starts_with("# quadtune tune checkpoint v1 fingerprint=")) {
+      throw MakeInputError(path_, 1, "", "a quadtune tune checkpoint", Quoted(line, 60));
+    }
+    if (line != first) {
+      throw MakeInputError(path_, 1, "fingerprint",
+                           "the checkpoint of this problem with these airframe and gains files (and this quadtune version)",
+                           "one of other inputs (start afresh with --force instead of --resume)");
+    }
+    std::getline(in, line);
+    if (line != header) {
+      throw MakeInputError(path_, 2, "", "the columns " + Quoted(header, 200), Quoted(line, 200));
+    }
+    std::streamoff complete = in.tellg();  // end of the last complete row
+    const std::size_t n = names.size();
+    for (int number = 3; std::getline(in, line); ++number) {
+      if (in.eof()) break;  // no newline after it: a row cut short by a kill
+      const std::vector<std::string> cells = SplitCommas(line);
+      if (cells.size() < n + 1) {
+        throw MakeInputError(path_, number, "", "at least " + std::to_string(n + 1) + " numbers (x, cost, g…)",
+                             std::to_string(cells.size()) + " cells");
+      }
+      std::vector<double> x(n);
+      StoredEvaluation stored;
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        const std::optional<double> v = ParseStored(cells[i]);
+        if (!v) throw MakeInputError(path_, number, "", "a number in every cell", Quoted(cells[i]));
+        if (i < n) {
+          x[i] = *v;
+        } else if (i == n) {
+          stored.cost = *v;
+        } else {
+          stored.constraints.push_back(*v);
+        }
+      }
+      stored_[x] = stored;
+      ++resumed_;
+      complete = in.tellg();
+    }
+    in.close();
+    std::error_code ec;
+    std::filesystem::resize_file(path_, static_cast<std::uintmax_t>(complete), ec);
+    if (ec) throw MakeInputError(path_, 0, "", "a checkpoint we can write to", ec.message());
+    out_.open(path_, std::ios::binary | std::ios::app);
+  } else {
+    out_.open(path_, std::ios::binary | std::ios::trunc);
+    out_ << first << "\n" << header << "\n";
+    out_.flush();
+  }
+  if (!out_) throw MakeInputError(path_, 0, "", "a checkpoint file we can write", std::strerror(errno));
+}
+
+std::optional<StoredEvaluation> Checkpoint::Find(const Eigen::VectorXd& x) const {
+  const std::vector<double> key(x.data(), x.data() + x.size());
+  const auto it = stored_.find(key);
+  if (it == stored_.end()) return std::nullopt;
+  return it->second;
+}
+
+void Checkpoint::Record(const Eigen::VectorXd& x, const StoredEvaluation& result) {
+  std::string row;
+  for (Eigen::Index i = 0; i < x.size(); ++i) row += NumberText(x[i]) + ",";
+  row += NumberText(result.cost);
+  for (const double g : result.constraints) row += "," + NumberText(g);
+  out_ << row << "\n";
+  out_.flush();
+  if (!out_) throw MakeInputError(path_, 0, "", "a complete write of the checkpoint", "a write error (disk full?)");
+  stored_[std::vector<double>(x.data(), x.data() + x.size())] = result;
+}
+
+}  // namespace quadtune

@@ -1,0 +1,50 @@
+// checkpoint.csv of `quadtune tune`: every evaluation of a run, appended and flushed as it happens, so
+// that a stopped run can be resumed exactly. The tuner is deterministic for its seed, so a resumed run
+// asks for the same points again; the stored ones are answered from here (the tuner's `cached` hook)
+// instead of being flown, and the search fast-forwards to where it stopped.
+//   line 1: # quadtune tune checkpoint v1 fingerprint=<SHA-256 of the inputs>
+//   line 2: <parameter 1>,…,<parameter n>,cost,g…      (g: constraint values, as many as stored)
+//   then one row per evaluation; numbers as the shortest text that reads back exactly (inf, -inf, nan)
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "optimize/tuner.hpp"
+
+namespace quadtune {
+
+class Checkpoint {
+ public:
+  enum class Mode { kCreate, kResume };
+  /// kCreate starts `path` afresh (replacing a file there). kResume reads it first: it must be a
+  /// checkpoint with the same `fingerprint` and parameter names (else InputError naming FILE:LINE);
+  /// an incomplete last row (a run killed mid-write) is dropped. Then new evaluations are appended.
+  Checkpoint(std::filesystem::path path, Mode mode, const std::string& fingerprint,
+             const std::vector<std::string>& parameter_names);
+
+  /// The stored result for exactly this point, if any.
+  [[nodiscard]] std::optional<StoredEvaluation> Find(const Eigen::VectorXd& x) const;
+  /// Appends one evaluation and flushes it. Throws InputError on a write error.
+  void Record(const Eigen::VectorXd& x, const StoredEvaluation& result);
+  /// Evaluations read from the file when resuming.
+  [[nodiscard]] int resumed() const { return resumed_; }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+  std::map<std::vector<double>, StoredEvaluation> stored_;
+  int resumed_ = 0;
+};
+
+/// The first line of a checkpoint for `fingerprint`.
+std::string CheckpointFirstLine(const std::string& fingerprint);
+
+}  // namespace quadtune

@@ -1,0 +1,45 @@
+// A minimal JSON writer for --json output: one compact object, keys in the order written,
+// non-finite numbers as null.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace quadtune {
+
+class JsonWriter {
+ public:
+  explicit JsonWriter(std::ostream& out) : out_(out) {}
+
+  JsonWriter& BeginObject();
+  JsonWriter& EndObject();
+  JsonWriter& BeginArray();
+  JsonWriter& EndArray();
+  JsonWriter& Key(std::string_view key);
+  JsonWriter& Number(double value);  ///< shortest round-trip text; NaN and ±inf → null
+  JsonWriter& Integer(std::int64_t value);
+  JsonWriter& Bool(bool value);
+  JsonWriter& String(std::string_view value);
+  JsonWriter& Null();
+
+  /// Key(key) followed by the value.
+  JsonWriter& Field(std::string_view key, double value) { return Key(key).Number(value); }
+  JsonWriter& Field(std::string_view key, std::string_view value) { return Key(key).String(value); }
+  JsonWriter& IntegerField(std::string_view key, std::int64_t value) { return Key(key).Integer(value); }
+  JsonWriter& BoolField(std::string_view key, bool value) { return Key(key).Bool(value); }
+
+ private:
+  void BeforeValue();
+
+  std::ostream& out_;
+  std::vector<bool> first_;  // per open container: nothing written in it yet
+  bool after_key_ = false;
+};
+
+/// `text` as a JSON string literal, quotes included.
+std::string JsonQuoted(std::string_view text);
+
+}  // namespace quadtune

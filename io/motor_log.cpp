@@ -1,0 +1,503 @@
+#include "io/motor_log.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "io/input_error.hpp"
+#include "io/number_text.hpp"
+
+namespace quadtune {
+namespace {
+
+struct Row {
+  int line = 0;
+  std::vector<std::string> cells;
+};
+
+struct Table {
+  std::filesystem::path path;
+  int header_line = 0;
+  std::vector<std::string> header;
+  std::vector<Row> rows;
+};
+
+std::string Trim(std::string_view text) {
+  const std::size_t b = text.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return "";
+  const std::size_t e = text.find_last_not_of(" \t\r");
+  return std::string(text.substr(b, e - b + 1));
+}
+
+std::string Lower(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+// Cells of one CSV line; a cell in double quotes may hold commas and "" for a quote.
+std::vector<std::string> SplitCells(std::string_view line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell += c;
+      }
+    } else if (c == '"' && Trim(cell).empty()) {
+      quoted = true;
+      cell.clear();
+    } else if (c == ',') {
+      cells.push_back(Trim(cell));
+      cell.clear();
+    } else {
+      cell += c;
+    }
+  }
+  cells.push_back(Trim(cell));
+  return cells;
+}
+
+Table ReadTable(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw MakeInputError(path, 0, "", "an existing log file", "no such file");
+  if (std::filesystem::is_directory(path, ec)) throw MakeInputError(path, 0, "", "a log file (CSV)", "a folder");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MakeInputError(path, 0, "", "a readable log file", "a file that cannot be opened");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+  if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);  // UTF-8 byte-order mark (Tyto exports)
+  if (text.find('\0') != std::string::npos) {
+    throw MakeInputError(path, 0, "", "a text CSV file", "binary data (a raw blackbox .BFL? decode it to CSV first)");
+  }
+  Table table;
+  table.path = path;
+  std::size_t pos = 0;
+  for (int number = 1; pos < text.size() || pos == 0; ++number) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    const std::string_view line(text.data() + pos, end - pos);
+    pos = end + 1;
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed.front() == '#') {
+      if (pos > text.size()) break;
+      continue;
+    }
+    std::vector<std::string> cells = SplitCells(line);
+    if (table.header.empty()) {
+      table.header = std::move(cells);
+      table.header_line = number;
+    } else {
+      if (cells.size() > table.header.size()) {
+        for (std::size_t c = table.header.size(); c < cells.size(); ++c) {
+          if (!cells[c].empty()) {
+            throw MakeInputError(path, number, "", "at most " + std::to_string(table.header.size()) +
+                                                       " cells as in the header",
+                                 std::to_string(cells.size()) + " (cell " + std::to_string(c + 1) + " is " +
+                                     Quoted(cells[c]) + ")");
+          }
+        }
+        cells.resize(table.header.size());
+      }
+      cells.resize(table.header.size());
+      table.rows.push_back({number, std::move(cells)});
+    }
+    if (pos > text.size()) break;
+  }
+  if (table.header.empty()) throw MakeInputError(path, 1, "", "a header line naming the columns", "an empty file");
+  return table;
+}
+
+std::string ColumnList(const Table& t) {
+  std::string list;
+  for (const std::string& name : t.header) {
+    if (name.empty()) continue;
+    if (!list.empty()) list += ", ";
+    list += Quoted(name, 48);
+  }
+  return list;
+}
+
+// The header without its unit: "Motor Optical Speed (rad/s)" → "motor optical speed".
+std::string BareName(const std::string& name) {
+  std::string bare = name;
+  const std::size_t paren = bare.find_last_of("([");
+  if (paren != std::string::npos && paren > 0) bare = bare.substr(0, paren);
+  return Lower(Trim(bare));
+}
+
+int FindColumn(const Table& t, const std::string& wanted, const std::string& option) {
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    if (t.header[c] == wanted) return static_cast<int>(c);
+  }
+  std::vector<int> loose;
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    if (t.header[c].empty()) continue;
+    if (Lower(t.header[c]) == Lower(wanted) || BareName(t.header[c]) == Lower(Trim(wanted))) loose.push_back(static_cast<int>(c));
+  }
+  if (loose.size() == 1) return loose[0];
+  if (loose.size() > 1) {
+    throw MakeInputError(t.path, t.header_line, option + " " + Quoted(wanted), "one column of that name",
+                         "several: " + Quoted(t.header[loose[0]], 48) + " and " + Quoted(t.header[loose[1]], 48));
+  }
+  throw MakeInputError(t.path, t.header_line, option + " " + Quoted(wanted, 48), "a column of the header",
+                       "no such column; the columns are " + ColumnList(t));
+}
+
+// The unit written in a header: the text in its last parentheses or brackets, or a known suffix.
+std::string HeaderUnit(const std::string& name) {
+  std::string lower = Lower(name);
+  // µ (U+00B5) and μ (U+03BC) as "u".
+  for (const char* micro : {"\xC2\xB5", "\xCE\xBC"}) {
+    for (std::size_t at; (at = lower.find(micro)) != std::string::npos;) lower.replace(at, 2, "u");
+  }
+  const std::size_t open = lower.find_last_of("([");
+  const std::size_t close = lower.find_last_of(")]");
+  if (open != std::string::npos && close != std::string::npos && close > open) {
+    return Trim(lower.substr(open + 1, close - open - 1));
+  }
+  for (const char* suffix : {"_rad_s", "_rad/s", "_erpm", "_rpm", "_us", "_ms", "_s"}) {
+    if (lower.ends_with(suffix)) return std::string(suffix + 1);
+  }
+  return "";
+}
+
+std::string TimeUnitFromHeader(const std::string& unit) {
+  if (unit == "s" || unit == "sec") return "s";
+  if (unit == "ms") return "ms";
+  if (unit == "us") return "us";
+  return "";
+}
+
+std::string SpeedUnitFromHeader(const std::string& unit) {
+  if (unit == "rad/s" || unit == "rad_s") return "rad_s";
+  if (unit == "rpm") return "rpm";
+  if (unit == "erpm") return "erpm";
+  return "";
+}
+
+double TimeScale(const std::string& unit) { return unit == "ms" ? 1e-3 : unit == "us" ? 1e-6 : 1.0; }
+
+bool SpeedLike(const std::string& name) {
+  const std::string lower = Lower(name);
+  for (const char* word : {"speed", "rpm", "omega", "rad/s", "rad_s"}) {
+    if (lower.find(word) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Values of one column: nullopt for an empty cell; InputError for anything else that is no number.
+std::optional<double> Cell(const Table& t, const Row& row, int column) {
+  const std::string& text = row.cells[column];
+  if (text.empty()) return std::nullopt;
+  const std::optional<double> value = ParseNumber(text);
+  if (!value) {
+    throw InputError(t.path.string() + ":" + std::to_string(row.line) + ":" + std::to_string(column + 1) +
+                     ": column " + Quoted(t.header[column], 48) + ": expected a number, found " + Quoted(text));
+  }
+  return value;
+}
+
+bool AllZero(const Table& t, int column) {
+  bool any = false;
+  for (const Row& row : t.rows) {
+    const std::string& text = row.cells[column];
+    if (text.empty()) continue;
+    const std::optional<double> v = ParseNumber(text);
+    if (!v) return false;
+    any = true;
+    if (*v != 0.0) return false;
+  }
+  return any;
+}
+
+[[noreturn]] void ThrowAllZero(const Table& t, int column, const std::string& option, const std::vector<int>& chosen) {
+  std::string hint = "no other speed-like column has non-zero values";
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    const int ci = static_cast<int>(c);
+    if (ci == column || std::find(chosen.begin(), chosen.end(), ci) != chosen.end()) continue;
+    if (!SpeedLike(t.header[c]) || AllZero(t, ci)) continue;
+    bool numeric = false;
+    for (const Row& row : t.rows) numeric |= ParseNumber(row.cells[c]).has_value();
+    if (!numeric) continue;
+    hint = "did you mean " + Quoted(t.header[c], 60) + "?";
+    break;
+  }
+  throw InputError(t.path.string() + ":" + std::to_string(t.header_line) + ": column " + Quoted(t.header[column], 60) +
+                   " (" + option + ") is all zero: the classic wrong-column mistake; " + hint);
+}
+
+bool IsRcbenchmark(const Table& t, int* time, int* command, int* optical, int* electrical) {
+  *time = *command = *optical = *electrical = -1;
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    const std::string lower = Lower(t.header[c]);
+    const int ci = static_cast<int>(c);
+    if (lower == "time (s)" && *time < 0) *time = ci;
+    if (lower.starts_with("esc signal") && *command < 0) *command = ci;
+    if (lower.starts_with("motor optical speed") && *optical < 0) *optical = ci;
+    if (lower.starts_with("motor electrical speed") && *electrical < 0) *electrical = ci;
+  }
+  return *time >= 0 && *command >= 0 && (*optical >= 0 || *electrical >= 0);
+}
+
+void CheckUnit(const std::string& option, const std::string& value, std::initializer_list<const char*> allowed) {
+  if (value.empty()) return;
+  std::string list;
+  for (const char* a : allowed) {
+    if (value == a) return;
+    list += (list.empty() ? "" : "|") + std::string(a);
+  }
+  throw UsageError(option + ": expected " + list + ", found " + Quoted(value));
+}
+
+}  // namespace
+
+double CommandUnitsPerThrottle(const std::string& unit) {
+  return unit == "pwm_us" ? 1000.0 : unit == "dshot" ? 1999.0 : 1.0;
+}
+
+double ThrottleFromCommand(double value, const std::string& unit, bool* driven) {
+  *driven = true;
+  if (unit == "pwm_us") return (value - 1000.0) / 1000.0;
+  if (unit == "dshot") {
+    if (value < 48.0) {  // 0 = disarmed; 1..47 are special commands (beeps, settings), no throttle
+      *driven = false;
+      return 0.0;
+    }
+    return (value - 48.0) / 1999.0;
+  }
+  return value;
+}
+
+std::string ThrottleMappingText(const std::string& unit) {
+  if (unit == "pwm_us") return "throttle = (PWM us - 1000) / 1000";
+  if (unit == "dshot") return "throttle = (DShot - 48) / 1999; DShot 0 = disarmed";
+  return "throttle = command (normalised 0..1)";
+}
+
+MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& request) {
+  CheckUnit("--format", request.format, {"auto", "rcbenchmark", "csv"});
+  CheckUnit("--time-unit", request.time_unit, {"s", "ms", "us"});
+  CheckUnit("--command-unit", request.command_unit, {"pwm_us", "dshot", "normalized"});
+  CheckUnit("--speed-unit", request.speed_unit, {"rpm", "rad_s", "erpm"});
+  if (!request.command_columns.empty() && !request.speed_columns.empty() &&
+      request.command_columns.size() != request.speed_columns.size()) {
+    throw UsageError("--command and --speed: expected one speed column per command column, found " +
+                     std::to_string(request.command_columns.size()) + " and " +
+                     std::to_string(request.speed_columns.size()));
+  }
+  if (request.start_s && request.end_s && !(*request.start_s < *request.end_s)) {
+    throw UsageError("--start/--end: expected start < end, found " + ShortestText(*request.start_s) + " and " +
+                     ShortestText(*request.end_s));
+  }
+  const Table t = ReadTable(path);
+  MotorLog log;
+  log.path = path;
+  log.rows = static_cast<int>(t.rows.size());
+  int time = -1;
+  std::vector<int> commands, speeds;
+  int rc_time, rc_command, rc_optical, rc_electrical;
+  const bool rcbenchmark = IsRcbenchmark(t, &rc_time, &rc_command, &rc_optical, &rc_electrical);
+  if (request.format == "rcbenchmark" && !rcbenchmark) {
+    throw MakeInputError(path, t.header_line, "",
+                         "an RCbenchmark/Tyto export (columns 'Time (s)', 'ESC signal', 'Motor Optical Speed (...)')",
+                         "the columns " + ColumnList(t));
+  }
+  if (request.format == "csv" || (request.format == "auto" && !rcbenchmark)) {
+    log.format = "csv";
+    if (request.time_column.empty() || request.command_columns.empty() || request.speed_columns.empty()) {
+      if (request.format == "auto") {
+        throw MakeInputError(path, t.header_line, "",
+                             "an RCbenchmark/Tyto export, or --time, --command and --speed naming columns of any CSV",
+                             "no such export; the columns are " + ColumnList(t));
+      }
+      throw UsageError("--format csv: expected --time, --command and --speed naming the columns");
+    }
+  } else {
+    log.format = "rcbenchmark";
+    time = rc_time;
+    commands = {rc_command};
+  }
+  if (!request.time_column.empty()) time = FindColumn(t, request.time_column, "--time");
+  if (!request.command_columns.empty()) {
+    commands.clear();
+    for (const std::string& c : request.command_columns) commands.push_back(FindColumn(t, c, "--command"));
+  }
+  if (!request.speed_columns.empty()) {
+    for (const std::string& c : request.speed_columns) speeds.push_back(FindColumn(t, c, "--speed"));
+  } else {
+    // RCbenchmark: the optical sensor unless it is all zero (SO_V5's electrical column is all zero).
+    const bool optical_zero = rc_optical < 0 || AllZero(t, rc_optical);
+    const bool electrical_zero = rc_electrical < 0 || AllZero(t, rc_electrical);
+    int chosen = rc_optical >= 0 ? rc_optical : rc_electrical;
+    if (optical_zero && !electrical_zero) {
+      chosen = rc_electrical;
+      log.notes.push_back("speed: " + t.header[chosen] + " (the optical speed column is all zero)");
+    }
+    speeds = {chosen};
+  }
+  if (commands.size() != speeds.size()) {
+    throw UsageError("--command and --speed: expected one speed column per command column, found " +
+                     std::to_string(commands.size()) + " and " + std::to_string(speeds.size()));
+  }
+  if (request.motor) {
+    if (*request.motor < 0 || *request.motor >= static_cast<int>(commands.size())) {
+      throw UsageError("--motor: expected an index 0.." + std::to_string(commands.size() - 1) +
+                       " into the command/speed columns, found " + std::to_string(*request.motor));
+    }
+    commands = {commands[*request.motor]};
+    speeds = {speeds[*request.motor]};
+  }
+  for (std::size_t m = 0; m < speeds.size(); ++m) {
+    if (AllZero(t, speeds[m])) ThrowAllZero(t, speeds[m], "--speed", speeds);
+  }
+  log.time_column = t.header[time];
+
+  // Units: given, else from the header, else recognised (and said so).
+  log.time_unit = request.time_unit;
+  if (log.time_unit.empty()) {
+    log.time_unit = TimeUnitFromHeader(HeaderUnit(t.header[time]));
+    if (log.time_unit.empty()) {
+      log.time_unit = "s";
+      log.notes.push_back("time unit: none in the header " + Quoted(t.header[time]) + ", assumed s (--time-unit)");
+    }
+  }
+  log.speed_unit = request.speed_unit;
+  if (log.speed_unit.empty()) {
+    std::string unit;
+    for (const int s : speeds) {
+      const std::string u = SpeedUnitFromHeader(HeaderUnit(t.header[s]));
+      if (!u.empty() && !unit.empty() && u != unit) {
+        throw UsageError("--speed: the speed columns carry different units (" + unit + ", " + u +
+                         "); pass --speed-unit");
+      }
+      if (!u.empty()) unit = u;
+    }
+    log.speed_unit = unit.empty() ? "rad_s" : unit;
+    if (unit.empty()) {
+      log.notes.push_back("speed unit: none in the header " + Quoted(t.header[speeds[0]]) + ", assumed rad/s (--speed-unit)");
+    }
+  }
+  if (log.speed_unit == "erpm" && request.poles <= 0) {
+    throw UsageError("--speed-unit erpm: expected --poles N (the motor's magnet count, e.g. 14), found none");
+  }
+  if (request.poles < 0 || request.poles % 2 != 0) {
+    throw UsageError("--poles: expected a positive even magnet count, found " + std::to_string(request.poles));
+  }
+
+  // Samples: a row without a time is skipped; a motor's sample without command or speed is skipped.
+  const double time_scale = TimeScale(log.time_unit);
+  std::vector<double> times;
+  std::vector<int> lines;
+  std::vector<std::vector<std::optional<double>>> raw_commands(commands.size()), raw_speeds(speeds.size());
+  int no_time = 0;
+  double previous = -INFINITY;
+  int previous_line = 0;
+  for (const Row& row : t.rows) {
+    const std::optional<double> tv = Cell(t, row, time);
+    for (std::size_t m = 0; m < commands.size(); ++m) {
+      raw_commands[m].push_back(Cell(t, row, commands[m]));
+      raw_speeds[m].push_back(Cell(t, row, speeds[m]));
+    }
+    if (!tv) {
+      ++no_time;
+      for (std::size_t m = 0; m < commands.size(); ++m) raw_commands[m].back().reset();
+      times.push_back(NAN);
+      lines.push_back(row.line);
+      continue;
+    }
+    const double seconds = *tv * time_scale;
+    if (seconds < previous) {
+      throw InputError(path.string() + ":" + std::to_string(row.line) + ":" + std::to_string(time + 1) + ": column " +
+                       Quoted(t.header[time], 48) + ": expected time that never goes back, found " +
+                       ShortestText(*tv) + " after " + ShortestText(previous / time_scale) + " (line " +
+                       std::to_string(previous_line) + ")");
+    }
+    previous = seconds;
+    previous_line = row.line;
+    times.push_back(seconds);
+    lines.push_back(row.line);
+  }
+  if (no_time > 0) log.notes.push_back(std::to_string(no_time) + " rows without a time skipped");
+
+  log.command_unit = request.command_unit;
+  if (log.command_unit.empty()) {
+    for (const int c : commands) {
+      if (HeaderUnit(t.header[c]) == "us") log.command_unit = "pwm_us";
+    }
+    if (log.command_unit.empty()) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& column : raw_commands) {
+        for (const auto& v : column) {
+          if (v) lo = std::min(lo, *v), hi = std::max(hi, *v);
+        }
+      }
+      if (!std::isfinite(lo)) {
+        throw MakeInputError(path, t.header_line, "--command " + Quoted(t.header[commands[0]]), "command values",
+                             "an empty column");
+      }
+      if (lo >= 0.0 && hi <= 1.0) {
+        log.command_unit = "normalized";
+      } else if (lo >= 800.0 && hi <= 2200.0) {
+        log.command_unit = "pwm_us";
+      } else if (lo >= 0.0 && hi <= 2047.0) {
+        log.command_unit = "dshot";
+      } else {
+        throw MakeInputError(path, t.header_line, "--command " + Quoted(t.header[commands[0]]),
+                             "values of PWM 800..2200 us, DShot 0..2047 or normalised 0..1 (or pass --command-unit)",
+                             "values from " + ShortestText(lo) + " to " + ShortestText(hi));
+      }
+      log.notes.push_back("command unit: " + log.command_unit + ", recognised from the values " + ShortestText(lo) +
+                          ".." + ShortestText(hi) + " (--command-unit to override)");
+    }
+  }
+
+  const double speed_scale = log.speed_unit == "rpm"    ? 2.0 * std::numbers::pi / 60.0
+                             : log.speed_unit == "erpm" ? 2.0 * std::numbers::pi / 60.0 / (request.poles / 2)
+                                                        : 1.0;
+  for (std::size_t m = 0; m < commands.size(); ++m) {
+    MotorChannel channel;
+    channel.name = t.header[speeds[m]];
+    int skipped = 0, outside = 0;
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      if (std::isnan(times[i])) continue;
+      if ((request.start_s && times[i] < *request.start_s) || (request.end_s && times[i] > *request.end_s)) {
+        ++outside;
+        continue;
+      }
+      if (!raw_commands[m][i] || !raw_speeds[m][i]) {
+        ++skipped;
+        continue;
+      }
+      bool driven = true;
+      channel.time_s.push_back(times[i]);
+      channel.throttle.push_back(ThrottleFromCommand(*raw_commands[m][i], log.command_unit, &driven));
+      channel.driven.push_back(driven);
+      channel.speed_rad_s.push_back(*raw_speeds[m][i] * speed_scale);
+    }
+    if (skipped > 0) {
+      log.notes.push_back(channel.name + ": " + std::to_string(skipped) + " samples with an empty command or speed cell skipped");
+    }
+    if (channel.time_s.size() < 2) {
+      throw MakeInputError(path, t.header_line, "--speed " + Quoted(channel.name),
+                           "at least two samples with time, command and speed" +
+                               std::string(request.start_s || request.end_s ? " within --start/--end" : ""),
+                           std::to_string(channel.time_s.size()) + (outside > 0 ? " (" + std::to_string(outside) + " outside the window)" : ""));
+    }
+    log.command_columns.push_back(t.header[commands[m]]);
+    log.speed_columns.push_back(channel.name);
+    log.channels.push_back(std::move(channel));
+  }
+  return log;
+}
+
+}  // namespace quadtune

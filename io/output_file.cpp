@@ -1,0 +1,120 @@
+#include "io/output_file.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "io/input_error.hpp"
+
+namespace quadtune {
+namespace {
+
+// Files get the usual 0666 & ~umask (mkstemp creates them 0600).
+mode_t DefaultFileMode() {
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  return 0666 & ~mask;
+}
+
+// A normal form without a trailing separator, so that folders compare equal.
+std::filesystem::path Clean(const std::filesystem::path& folder) {
+  std::filesystem::path clean = folder.lexically_normal();
+  if (!clean.has_filename() && clean.has_parent_path()) clean = clean.parent_path();
+  return clean;
+}
+
+}  // namespace
+
+void ThrowExists(const std::filesystem::path& target) {
+  throw MakeInputError(target, 0, "", "a path that does not exist yet",
+                       "an existing file (pass --force to overwrite it)");
+}
+
+OutputFile::OutputFile(std::filesystem::path target, bool overwrite)
+    : target_(std::move(target)), overwrite_(overwrite) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(target_, ec);
+  if (std::filesystem::is_directory(status)) {
+    throw MakeInputError(target_, 0, "", "a file name", "a folder");
+  }
+  if (std::filesystem::exists(status) && !overwrite_) ThrowExists(target_);
+  std::filesystem::path folder = target_.parent_path();
+  if (folder.empty()) folder = ".";
+  if (!std::filesystem::is_directory(folder, ec)) {
+    std::filesystem::path outermost = folder;  // remembered so that an abandoned output removes it
+    while (outermost.has_parent_path() && !std::filesystem::exists(outermost.parent_path(), ec)) {
+      outermost = outermost.parent_path();
+    }
+    if (!std::filesystem::create_directories(folder, ec) || ec) {
+      throw MakeInputError(target_, 0, "", "a file in a folder we can create",
+                           "that " + folder.string() + " cannot be created (" + ec.message() + ")");
+    }
+    created_folder_ = Clean(outermost);
+  }
+  std::string pattern = (folder / ("." + target_.filename().string() + ".tmp-XXXXXX")).string();
+  std::vector<char> buffer(pattern.begin(), pattern.end());
+  buffer.push_back('\0');
+  const int fd = ::mkstemp(buffer.data());
+  if (fd < 0) {
+    throw MakeInputError(target_, 0, "", "a folder we can write to", std::strerror(errno));
+  }
+  ::fchmod(fd, DefaultFileMode());
+  ::close(fd);
+  temp_ = buffer.data();
+}
+
+OutputFile::~OutputFile() {
+  if (committed_) return;
+  if (stream_.is_open()) stream_.close();
+  std::error_code ec;
+  std::filesystem::remove(temp_, ec);
+  if (!created_folder_.empty()) {
+    // The folders this object created, innermost first, while empty (remove() refuses the others).
+    for (std::filesystem::path f = Clean(temp_.parent_path());
+         f.native().size() >= created_folder_.native().size(); f = f.parent_path()) {
+      if (!std::filesystem::remove(f, ec) || f == created_folder_) break;
+    }
+  }
+}
+
+std::ofstream& OutputFile::stream() {
+  if (!stream_.is_open()) {
+    stream_.open(temp_, std::ios::binary | std::ios::trunc);
+    if (!stream_) throw MakeInputError(temp_, 0, "", "a writable temporary file", std::strerror(errno));
+  }
+  return stream_;
+}
+
+void OutputFile::Commit() {
+  if (stream_.is_open()) {
+    stream_.flush();
+    const bool ok = static_cast<bool>(stream_);
+    stream_.close();
+    if (!ok || stream_.fail()) {
+      throw MakeInputError(target_, 0, "", "a complete write", "a write error (disk full?)");
+    }
+  }
+  if (overwrite_) {
+    if (::rename(temp_.c_str(), target_.c_str()) != 0) {
+      throw MakeInputError(target_, 0, "", "a file we can write", std::strerror(errno));
+    }
+  } else {
+    // link() fails with EEXIST instead of replacing a file that appeared since the constructor.
+    if (::link(temp_.c_str(), target_.c_str()) == 0) {
+      ::unlink(temp_.c_str());
+    } else if (errno == EEXIST) {
+      ThrowExists(target_);
+    } else if (std::filesystem::exists(target_)) {
+      ThrowExists(target_);
+    } else if (::rename(temp_.c_str(), target_.c_str()) != 0) {  // file systems without hard links
+      throw MakeInputError(target_, 0, "", "a file we can write", std::strerror(errno));
+    }
+  }
+  committed_ = true;
+}
+
+}  // namespace quadtune

@@ -1,0 +1,105 @@
+// The dependency rule of the folders (docs/architecture.md "Folders"), checked on the sources: each
+// folder includes only the project folders before it in
+//   core → analysis → cost → optimize → io → firmware, study → report → app
+// (io/logs/ includes nothing of the project but itself), and only the libraries it is allowed.
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/test_data.hpp"
+
+namespace quadtune {
+namespace {
+
+struct Violation {
+  std::string file, include;
+};
+
+std::vector<Violation> IncludesOutside(const std::string& folder, const std::set<std::string>& allowed_folders,
+                                       const std::set<std::string>& forbidden_headers) {
+  std::vector<Violation> found;
+  const std::filesystem::path root = test::SourceDir() / folder;
+  const std::regex project_include(R"re(^\s*#\s*include\s*"([a-z_]+)/)re");
+  const std::regex system_include(R"re(^\s*#\s*include\s*<([^>]+)>)re");
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".hpp" && ext != ".cpp") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    std::smatch match;
+    while (std::getline(in, line)) {
+      if (std::regex_search(line, match, project_include) && !allowed_folders.count(match[1].str())) {
+        found.push_back({std::filesystem::relative(entry.path(), test::SourceDir()).string(), line});
+      }
+      if (std::regex_search(line, match, system_include)) {
+        for (const auto& prefix : forbidden_headers) {
+          if (match[1].str().rfind(prefix, 0) == 0) {
+            found.push_back({std::filesystem::relative(entry.path(), test::SourceDir()).string(), line});
+          }
+        }
+      }
+    }
+  }
+  return found;
+}
+
+std::string Describe(const std::vector<Violation>& violations) {
+  std::string text;
+  for (const auto& v : violations) text += v.file + ": " + v.include + "\n";
+  return text;
+}
+
+// Printing and file formats belong above optimize/; the command line belongs to app/ only.
+const std::set<std::string> kNoFrontEnd = {"yaml-cpp", "boost", "iostream", "fstream"};
+const std::set<std::string> kNoCommandLine = {"boost"};
+
+TEST(Layout, EachFolderIncludesOnlyTheFoldersBeforeIt) {
+  const std::map<std::string, std::set<std::string>> allowed = {
+      {"core", {"core"}},
+      {"analysis", {"core", "analysis"}},
+      {"cost", {"core", "analysis", "cost"}},
+      {"optimize", {"core", "analysis", "cost", "optimize"}},
+      {"io", {"core", "analysis", "cost", "optimize", "io"}},
+      {"firmware", {"core", "analysis", "cost", "optimize", "io", "firmware"}},
+      {"study", {"core", "analysis", "cost", "optimize", "io", "study"}},
+      {"report", {"core", "analysis", "cost", "optimize", "io", "study", "report"}},
+      {"app", {"core", "analysis", "cost", "optimize", "io", "firmware", "study", "report", "app"}},
+  };
+  for (const auto& [folder, folders] : allowed) {
+    const auto violations =
+        IncludesOutside(folder, folders, folder == "app" ? std::set<std::string>{} : kNoCommandLine);
+    EXPECT_TRUE(violations.empty()) << folder << "/ includes what it may not:\n" << Describe(violations);
+  }
+}
+
+TEST(Layout, LayersBelowTheFileFormatsNeitherReadFilesNorPrint) {
+  for (const std::string folder : {"core", "analysis", "cost", "optimize"}) {
+    const auto violations = IncludesOutside(folder, {"core", "analysis", "cost", "optimize"}, kNoFrontEnd);
+    EXPECT_TRUE(violations.empty()) << folder << "/ includes a file-format or printing header:\n"
+                                    << Describe(violations);
+  }
+}
+
+TEST(Layout, FlightLogReadersStandAlone) {
+  // They may open files (<fstream>) but print nothing (<iostream>) and know no command line.
+  const auto violations = IncludesOutside("io/logs", {"io"}, {"yaml-cpp", "boost", "iostream"});
+  EXPECT_TRUE(violations.empty()) << Describe(violations);
+  for (const auto& entry : std::filesystem::directory_iterator(test::SourceDir() / "io/logs")) {
+    std::ifstream in(entry.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.find("#include \"io/") != std::string::npos) {
+        EXPECT_NE(line.find("#include \"io/logs/"), std::string::npos) << entry.path() << ": " << line;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace quadtune
