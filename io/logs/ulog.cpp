@@ -31,6 +31,9 @@ constexpr std::size_t kFileHeaderBytes = 16;                 // magic, version, 
 constexpr std::size_t kMessageHeaderBytes = 3;               // uint16 msg_size, uint8 msg_type
 constexpr std::size_t kReadBlockBytes = std::size_t{1} << 20;
 constexpr std::size_t kMaxMsgIds = std::size_t{1} << 16;      // msg_id is a uint16
+// Real logs have a few thousand fields over all their topics; this keeps a file of many tiny
+// subscriptions of wide formats from claiming gigabytes of field names.
+constexpr std::size_t kMaxFieldsPerLog = std::size_t{1} << 18;
 constexpr std::uint8_t kIncompatDataAppended = 0x01;         // incompat_flags[0] bit 0
 constexpr std::uint8_t kCompatDefaultParameters = 0x01;      // compat_flags[0] bit 0
 constexpr double kSecondsPerMicrosecond = 1e-6;
@@ -352,7 +355,7 @@ struct LeafField {
 };
 
 struct TopicLayout {
-  std::vector<std::string> names;
+  std::vector<std::string> names;  ///< moved to TopicInfo::fields once built
   std::vector<LeafField> leaves;
   std::size_t full_bytes = 0;  ///< every field, trailing padding included
   std::size_t min_bytes = 0;   ///< without the trailing top-level padding a writer may leave out
@@ -564,6 +567,12 @@ struct SkipCount {
   std::uint64_t count = 0;
 };
 
+/// D messages of a topic whose size does not fit its format (skipped, as pyulog skips them).
+struct WrongSize {
+  SkipCount skipped;
+  std::size_t first_size = 0;
+};
+
 struct DefaultValues {
   std::optional<double> system;         ///< default_types bit 0
   std::optional<double> configuration;  ///< default_types bit 1
@@ -588,10 +597,10 @@ class UlogParser {
   }
 
   LogSummary TakeSummary() {
+    AddSkipWarnings();  // before the topic names move out
     for (const auto& [key, index] : topic_index_) summary_.topics.push_back(FinishedInfo(topics_[index]));
     summary_.parameters = FinishedParameters();
     summary_.end_time_s = static_cast<double>(latest_timestamp_us_) * kSecondsPerMicrosecond;
-    AddSkipWarnings();
     return std::move(summary_);
   }
 
@@ -821,9 +830,14 @@ class UlogParser {
   void AddTopic(const TopicKey& key, std::uint64_t offset) {
     TopicState topic;
     topic.layout = LayoutBuilder(formats_, limits_, reporter_).Build(key.first, offset);
+    total_fields_ += topic.layout.leaves.size();
+    if (total_fields_ > kMaxFieldsPerLog) {  // each topic is capped, their number is not otherwise
+      reporter_.Fail(offset, "at most " + std::to_string(kMaxFieldsPerLog) + " fields over all topics",
+                     "more at the subscription of " + Quoted(key.first));
+    }
     topic.info.name = key.first;
     topic.info.instance = key.second;
-    topic.info.fields = topic.layout.names;
+    topic.info.fields = std::move(topic.layout.names);
     topic.info.units.assign(topic.info.fields.size(), std::string());
     if (selected_key_ && *selected_key_ == key) {
       selected_index_ = topics_.size();
@@ -849,7 +863,10 @@ class UlogParser {
     TopicState& topic = topics_[static_cast<std::size_t>(index)];
     const std::string_view data = message.payload.substr(2);
     if (data.size() < topic.layout.min_bytes || data.size() > topic.layout.full_bytes) {
-      reporter_.Fail(cursor.FieldOffset(), DataSizeExpected(topic), std::to_string(data.size()));
+      WrongSize& wrong = wrong_sizes_[static_cast<std::size_t>(index)];
+      if (wrong.skipped.count == 0) wrong.first_size = data.size();
+      Count(wrong.skipped, message.offset);
+      return;
     }
     const auto timestamp_us = LoadLittleEndian<std::uint64_t>(data.data() + topic.layout.timestamp_offset);
     if (topic.info.rows == 0) topic.first_timestamp_us = timestamp_us;
@@ -861,13 +878,6 @@ class UlogParser {
     }
   }
 
-  static std::string DataSizeExpected(const TopicState& topic) {
-    const std::string sizes = topic.layout.min_bytes == topic.layout.full_bytes
-                                  ? std::to_string(topic.layout.full_bytes)
-                                  : std::to_string(topic.layout.min_bytes) + ".." +
-                                        std::to_string(topic.layout.full_bytes);
-    return sizes + " data bytes for " + Quoted(topic.info.name) + " (its format)";
-  }
 
   void AppendRow(const TopicLayout& layout, const char* data, std::uint64_t timestamp_us) {
     for (std::size_t f = 0; f < layout.leaves.size(); ++f) {
@@ -907,6 +917,18 @@ class UlogParser {
   }
 
   void AddSkipWarnings() {
+    for (const auto& [index, wrong] : wrong_sizes_) {
+      const TopicState& topic = topics_[index];
+      const std::string sizes = topic.layout.min_bytes == topic.layout.full_bytes
+                                    ? std::to_string(topic.layout.full_bytes)
+                                    : std::to_string(topic.layout.min_bytes) + ".." +
+                                          std::to_string(topic.layout.full_bytes);
+      summary_.warnings.push_back(reporter_.Line(
+          wrong.skipped.first_offset,
+          "expected " + sizes + " data bytes for " + Quoted(topic.info.name) + " instance " +
+              std::to_string(topic.info.instance) + " (its format), found " + std::to_string(wrong.first_size) +
+              " (" + std::to_string(wrong.skipped.count) + " such messages skipped)"));
+    }
     for (const auto& [msg_id, skipped] : unsubscribed_) {
       summary_.warnings.push_back(reporter_.Line(
           skipped.first_offset, "expected a data message for a subscribed msg_id, found msg_id " +
@@ -981,11 +1003,13 @@ class UlogParser {
   std::map<std::string, DefaultValues> defaults_;
   std::set<std::string> multi_info_keys_;
   std::map<std::uint16_t, SkipCount> unsubscribed_;
+  std::map<std::size_t, WrongSize> wrong_sizes_;  // by index in topics_
   std::map<unsigned char, SkipCount> unknown_types_;
 
   std::vector<std::uint64_t> appended_offsets_;
   std::size_t next_appended_ = 0;
   std::uint64_t latest_timestamp_us_ = 0;
+  std::size_t total_fields_ = 0;
   std::uint8_t compat_flags0_ = 0;
   bool in_data_section_ = false;  // "This section ends before the start of the first Subscription
                                   // Message or Logging message, whichever comes first."

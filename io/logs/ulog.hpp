@@ -17,7 +17,7 @@
 //     `_padding` are not fields (their bytes are skipped), and a D message may leave out trailing
 //     top-level padding. char[n] arrays are n columns `name[0]`..`name[n-1]` holding the byte as a
 //     signed 8-bit number, which is what pyulog does (its field counts in the reference files include
-//     them); bool is 0 or 1 as logged (the raw byte).
+//     them); bool is its byte (0 or 1 in a valid log).
 //   * Topic rows: time_s = timestamp field [us] * 1e-6; first/last_time_s are those of the first and
 //     last row in log order. Subscriptions with the same name and multi_id are one topic. A topic
 //     subscribed but never logged is listed with rows == 0.
@@ -31,15 +31,19 @@
 //   * Info: 'I' as key name -> value (char[n] as text, numbers in decimal, other arrays as hex);
 //     'M' parts with is_continued joined, separate 'M' entries of one key joined with '\n'.
 //   * Messages: 'L' (tag unset) and 'C' (tag set), level '0'..'7' -> 0..7, else -1.
+//   * 'S' sync messages are skipped (no resynchronisation is attempted); 'R' ends a subscription.
 //   * Unknown message types are skipped by their length (one warning per type).
-//   * A D message for an msg_id with no subscription is skipped with one warning per msg_id (pyulog
-//     too goes on past it); the rest of the file is read.
+//   * A D message for an msg_id with no subscription, or of a size its format does not allow, is
+//     skipped with one warning per msg_id or topic (pyulog too skips both and goes on); the rest of
+//     the file is read.
 //   * A file cut mid-message (or in the 16-byte header) is no error: truncated_at_byte is the offset of
 //     the first byte not read as part of a complete message (the start of the cut message, 0 for a cut
 //     header), and one warning says so.
 // Errors (LogFormatError, one line "FILE: byte OFFSET: expected ..., found ..."): a wrong magic, an
-// empty input, an unknown incompatible flag, a format naming an unknown type, a cycle or too deep
-// nesting, a length running past the end of its message, a D message of another size than its format.
+// empty input, an unknown incompatible flag, a malformed format, a format naming an unknown type, a
+// cycle or too deep nesting, a format over the ReadLimits (or more than 2^18 fields over all topics),
+// a subscribed format without `uint64_t timestamp`, a parameter not int32_t/float, a length running
+// past the end of its message (a key, a value, a fixed field), appended_offsets out of order.
 #pragma once
 
 #include <istream>

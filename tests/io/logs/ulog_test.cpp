@@ -259,18 +259,21 @@ TEST(UlogReader, AcceptsTheTrailingPaddingPresentOrLeftOut) {
   EXPECT_EQ(*topic.Column("single"), (std::vector<double>{9.0, 9.0}));
 }
 
-TEST(UlogReader, RefusesDataShorterThanItsFormatOrLongerThanItWithPadding) {
-  UlogWriter shorter = NestedFile();
+TEST(UlogReader, SkipsDataShorterThanItsFormatOrLongerThanItWithPaddingAsPyulogDoes) {
+  UlogWriter w = NestedFile();
   Bytes cut;
   cut.Text(NestedRecord(1, false).str().substr(0, 20));
-  shorter.Data(0, cut);
-  ExpectFormatError([&] { (void)SummaryOf(shorter.str()); }, {"43..46 data bytes for 'outer'", "found 20"});
-
-  UlogWriter longer = NestedFile();
-  Bytes extra = NestedRecord(1, true);
+  Bytes extra = NestedRecord(2, true);
   extra.U8(0);
-  longer.Data(0, extra);
-  ExpectFormatError([&] { (void)SummaryOf(longer.str()); }, {"43..46 data bytes", "found 47"});
+  const std::size_t first_wrong = w.size();
+  w.Data(0, cut).Data(0, NestedRecord(3'000'000, false)).Data(0, extra);
+  const LogSummary s = SummaryOf(w.str());
+  EXPECT_EQ(s.topics.at(0).rows, 1);
+  EXPECT_EQ(s.topics.at(0).first_time_s, Seconds(3'000'000));
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_EQ(s.warnings[0], "test.ulg: byte " + std::to_string(first_wrong) +
+                               ": expected 43..46 data bytes for 'outer' instance 0 (its format), found 20 (2 such "
+                               "messages skipped)");
 }
 
 TEST(UlogReader, ListsASubscribedTopicWithoutDataWithZeroRows) {
@@ -350,6 +353,13 @@ TEST(UlogReader, RefusesAHugeClaimedArrayBeforeAllocating) {
   UlogWriter wide;  // 20 kB is a legal message, 5001 fields are more than max_fields_per_topic
   wide.Format("wide:uint64_t timestamp;float[5000] x;").Subscribe(0, 0, "wide");
   ExpectFormatError([&] { (void)SummaryOf(wide.str()); }, {"at most 4096 fields"});
+}
+
+TEST(UlogReader, RefusesManyWideSubscriptionsBeyondTheFieldsOfALog) {
+  UlogWriter w;  // 4096 fields each are allowed, 2^18 over all topics are the cap: 64 instances
+  w.Format("wide:uint64_t timestamp;float[4095] x;");
+  for (int instance = 0; instance < 70; ++instance) w.Subscribe(static_cast<std::uint8_t>(instance), 0, "wide");
+  ExpectFormatError([&] { (void)SummaryOf(w.str()); }, {"at most 262144 fields over all topics"});
 }
 
 TEST(UlogReader, RefusesMalformedFormatText) {
