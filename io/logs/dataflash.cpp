@@ -33,6 +33,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -317,13 +318,13 @@ struct FormatUnits {
   std::uint64_t generation = 0;
 };
 
-std::vector<std::string> SplitLabels(std::string_view text) {
-  std::vector<std::string> labels;
+std::vector<std::string_view> SplitLabels(std::string_view text) {
+  std::vector<std::string_view> labels;
   if (text.empty()) return labels;
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = text.find(',', start);
-    labels.emplace_back(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    labels.push_back(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (comma == std::string_view::npos) return labels;
     start = comma + 1;
   }
@@ -335,7 +336,7 @@ std::vector<std::string> SplitLabels(std::string_view text) {
 class DataflashStream {
  public:
   DataflashStream(std::istream& in, std::string_view file_name, const ReadLimits& limits)
-      : in_(in), file_name_(file_name), limits_(limits), buffer_(kReadBlockBytes) {
+      : in_(in), file_name_(file_name), limits_(limits), buffer_(new std::uint8_t[kReadBlockBytes]) {
     DefineBuiltinFmt();
     for (const auto& [id, value] : kArduPilotMultipliers) multipliers_[static_cast<unsigned char>(id)] = value;
   }
@@ -355,7 +356,7 @@ class DataflashStream {
         ReleaseAllHeldBack(visitor);
         return;
       }
-      const std::uint8_t* p = buffer_.data() + pos_;
+      const std::uint8_t* p = buffer_.get() + pos_;
       const bool header = p[0] == kHeader1 && p[1] == kHeader2;
       if (!header || !formats_[p[2]].defined) {
         Skip(p);
@@ -368,7 +369,7 @@ class DataflashStream {
         ReleaseAllHeldBack(visitor);
         return;
       }
-      p = buffer_.data() + pos_;
+      p = buffer_.get() + pos_;
       EndSkipRun();
       const std::uint64_t offset = Offset();
       const std::optional<std::uint8_t> described = TakeMessage(format, p, offset);
@@ -457,16 +458,20 @@ class DataflashStream {
   bool Fill(std::size_t wanted) {
     if (Available() >= wanted) return true;
     if (pos_ > 0) {
-      std::memmove(buffer_.data(), buffer_.data() + pos_, Available());
+      std::memmove(buffer_.get(), buffer_.get() + pos_, Available());
       base_offset_ += pos_;
       end_ -= pos_;
       pos_ = 0;
     }
     while (end_ < wanted && !eof_) {
-      in_.read(reinterpret_cast<char*>(buffer_.data() + end_), static_cast<std::streamsize>(buffer_.size() - end_));
+      in_.read(reinterpret_cast<char*>(buffer_.get() + end_), static_cast<std::streamsize>(kReadBlockBytes - end_));
       const auto got = static_cast<std::size_t>(in_.gcount());
       end_ += got;
-      if (got == 0 || !in_) eof_ = true;
+      if (got == 0 || in_.bad()) {
+        eof_ = true;
+      } else if (!in_) {
+        in_.clear();  // a short read sets eof and fail; the next read says whether it really was the end
+      }
     }
     return Available() >= wanted;
   }
@@ -477,9 +482,9 @@ class DataflashStream {
     const std::uint8_t expected[kHeaderBytes] = {kHeader1, kHeader2, kFmtType};
     const std::size_t n = Available();
     if (n == 0) Fail(file_name_, 0, "expected a DataFlash log (0xA3 0x95 0x80, a FMT message), found an empty file");
-    if (std::memcmp(buffer_.data(), expected, std::min(n, kHeaderBytes)) != 0) {
+    if (std::memcmp(buffer_.get(), expected, std::min(n, kHeaderBytes)) != 0) {
       Fail(file_name_, 0, "expected a DataFlash log (0xA3 0x95 0x80, a FMT message), found " +
-                              HexBytes(buffer_.data(), std::min(n, kHeaderBytes)));
+                              HexBytes(buffer_.get(), std::min(n, kHeaderBytes)));
     }
   }
 
@@ -487,9 +492,9 @@ class DataflashStream {
   void Skip(const std::uint8_t* p) {
     if (!in_skip_run_) StartSkipRun(p);
     const std::uint8_t* from = p + 1;
-    const std::uint8_t* end = buffer_.data() + end_;
+    const std::uint8_t* end = buffer_.get() + end_;
     const void* next = std::memchr(from, kHeader1, static_cast<std::size_t>(end - from));
-    const std::size_t next_pos = next != nullptr ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(next) - buffer_.data()) : end_;
+    const std::size_t next_pos = next != nullptr ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(next) - buffer_.get()) : end_;
     skip_run_bytes_ += next_pos - pos_;
     pos_ = next_pos;
   }
@@ -518,7 +523,7 @@ class DataflashStream {
   /// Fewer than 3 bytes left: the start of a header is a cut message, anything else skipped bytes.
   void FinishTail() {
     const std::size_t n = Available();
-    const std::uint8_t* p = buffer_.data() + pos_;
+    const std::uint8_t* p = buffer_.get() + pos_;
     const bool header_start = n > 0 && p[0] == kHeader1 && (n < 2 || p[1] == kHeader2);
     if (header_start) {
       EndSkipRun();
@@ -609,6 +614,7 @@ class DataflashStream {
   /// FMT is known before the first message: it is what reads the others (pymavlink does the same).
   void DefineBuiltinFmt() {
     formats_[kFmtType] = ParseFormat(kFmtType, kFmtLength, "FMT", "BBnNZ", "Type,Length,Name,Format,Columns", 0);
+    type_of_name_.emplace("FMT", kFmtType);
   }
 
   /// A FMT message (LogStructure.h struct log_Format): checked, then defines (or repeats) a type.
@@ -631,24 +637,23 @@ class DataflashStream {
                                    "), found " + Printable(name) + ", " + Printable(format_chars) + ", length " +
                                    std::to_string(length));
     }
-    for (const MessageFormat& other : formats_) {
-      if (other.defined && other.name == f.name) {
-        Fail(file_name_, offset, "expected a new name for type " + std::to_string(type) + ", found " + Printable(name) +
-                                     ", the name of type " + std::to_string(other.type));
-      }
+    const auto [named, is_new_name] = type_of_name_.try_emplace(f.name, type);
+    if (!is_new_name) {
+      Fail(file_name_, offset, "expected a new name for type " + std::to_string(type) + ", found " + Printable(name) +
+                                   ", the name of type " + std::to_string(named->second));
     }
     existing = std::move(f);
   }
 
   MessageFormat ParseFormat(std::uint8_t type, std::size_t length, std::string_view name, std::string_view format_chars,
                             std::string_view labels_text, std::uint64_t offset) const {
-    const std::string what = "FMT of type " + std::to_string(type) + " (" + Printable(name) + ")";
+    const auto what = [&] { return "FMT of type " + std::to_string(type) + " (" + Printable(name) + ")"; };
     if (length < kHeaderBytes) {
-      Fail(file_name_, offset, "expected a message length of at least 3 (the header) in the " + what + ", found " + std::to_string(length));
+      Fail(file_name_, offset, "expected a message length of at least 3 (the header) in the " + what() + ", found " + std::to_string(length));
     }
     if (length > limits_.max_message_bytes) {
       Fail(file_name_, offset, "expected a message length of at most " + std::to_string(limits_.max_message_bytes) +
-                                   " in the " + what + ", found " + std::to_string(length));
+                                   " in the " + what() + ", found " + std::to_string(length));
     }
     if (name.empty()) Fail(file_name_, offset, "expected a message name in the FMT of type " + std::to_string(type) + ", found none");
     MessageFormat f;
@@ -659,29 +664,30 @@ class DataflashStream {
     f.format_chars = format_chars;
     f.labels_text = labels_text;
     f.defined_at_byte = offset;
-    const std::vector<std::string> labels = SplitLabels(labels_text);
+    const std::vector<std::string_view> labels = SplitLabels(labels_text);
     if (labels.size() != format_chars.size()) {
       Fail(file_name_, offset, "expected " + std::to_string(format_chars.size()) + " column labels for format " +
-                                   Printable(format_chars) + " in the " + what + ", found " + std::to_string(labels.size()));
+                                   Printable(format_chars) + " in the " + what() + ", found " + std::to_string(labels.size()));
     }
     std::size_t at = kHeaderBytes;
+    f.columns.reserve(format_chars.size());
     for (std::size_t i = 0; i < format_chars.size(); ++i) {
       const std::optional<FormatChar> fc = DescribeFormatChar(format_chars[i]);
       if (!fc) {
-        Fail(file_name_, offset, "expected a format character of abBcCdeEfghHiILMnNqQZ in the " + what + ", found '" +
+        Fail(file_name_, offset, "expected a format character of abBcCdeEfghHiILMnNqQZ in the " + what() + ", found '" +
                                      Printable(format_chars.substr(i, 1)) + "'");
       }
-      if (labels[i].empty()) Fail(file_name_, offset, "expected a label for column " + std::to_string(i) + " in the " + what + ", found none");
-      f.columns.push_back(Column{labels[i], fc->type, static_cast<std::uint16_t>(at), fc->size_bytes, fc->divisor});
+      if (labels[i].empty()) Fail(file_name_, offset, "expected a label for column " + std::to_string(i) + " in the " + what() + ", found none");
+      f.columns.push_back(Column{std::string(labels[i]), fc->type, static_cast<std::uint16_t>(at), fc->size_bytes, fc->divisor});
       at += fc->size_bytes;
     }
     if (at != length) {
       Fail(file_name_, offset, "expected length " + std::to_string(at) + " (3 + the sizes of format " + Printable(format_chars) +
-                                   ") in the " + what + ", found " + std::to_string(length));
+                                   ") in the " + what() + ", found " + std::to_string(length));
     }
     AddFields(f);
     if (f.field_names.size() > limits_.max_fields_per_topic) {
-      Fail(file_name_, offset, "expected at most " + std::to_string(limits_.max_fields_per_topic) + " fields in the " + what +
+      Fail(file_name_, offset, "expected at most " + std::to_string(limits_.max_fields_per_topic) + " fields in the " + what() +
                                    ", found " + std::to_string(f.field_names.size()));
     }
     if (type == kFmtType && (length != kFmtLength || format_chars != "BBnNZ")) {
@@ -694,6 +700,9 @@ class DataflashStream {
 
   /// Numeric columns become fields (string columns do not); `a` becomes NAME[0]..NAME[31].
   static void AddFields(MessageFormat& f) {
+    f.field_names.reserve(f.columns.size());
+    f.field_columns.reserve(f.columns.size());
+    f.field_elements.reserve(f.columns.size());
     for (std::size_t i = 0; i < f.columns.size(); ++i) {
       const Column& c = f.columns[i];
       if (c.type == FieldType::kText) continue;
@@ -797,12 +806,13 @@ class DataflashStream {
   std::istream& in_;
   std::string_view file_name_;
   ReadLimits limits_;
-  std::vector<std::uint8_t> buffer_;
+  std::unique_ptr<std::uint8_t[]> buffer_;  ///< kReadBlockBytes, not zeroed
   std::size_t pos_ = 0, end_ = 0;
   std::uint64_t base_offset_ = 0;  ///< file offset of buffer_[0]
   bool eof_ = false;
 
   std::array<MessageFormat, 256> formats_;
+  std::unordered_map<std::string, std::uint8_t> type_of_name_;
   std::array<FormatUnits, 256> units_;
   std::array<DecodePlan, 256> plans_;
   std::array<std::string, 256> unit_names_;
@@ -881,8 +891,8 @@ class SummaryBuilder {
     std::sort(s.topics.begin(), s.topics.end(), [](const TopicInfo& a, const TopicInfo& b) {
       return a.name != b.name ? a.name < b.name : a.instance < b.instance;
     });
-    s.parameters = std::move(parameters_);
-    std::sort(s.parameters.begin(), s.parameters.end(), [](const Parameter& a, const Parameter& b) { return a.name < b.name; });
+    s.parameters.reserve(parameters_.size());
+    for (auto& [name, p] : parameters_) s.parameters.push_back(std::move(p.start));
     s.parameter_changes = std::move(parameter_changes_);
     s.messages = std::move(messages_);
     s.info = std::move(info_);
@@ -922,7 +932,7 @@ class SummaryBuilder {
   void TakeParameter(const MessageFormat& format, const std::uint8_t* message, double time_s) {
     const Column& name_column = format.columns[static_cast<std::size_t>(format.role_columns[0])];
     const Column& value_column = format.columns[static_cast<std::size_t>(format.role_columns[1])];
-    const std::string name(ReadText(message + name_column.offset, name_column.size_bytes));
+    const std::string_view name = ReadText(message + name_column.offset, name_column.size_bytes);
     const double value = ReadNumber(message + value_column.offset, value_column.type);
     std::optional<double> default_value;
     if (format.role_columns[2] >= 0) {
@@ -930,21 +940,20 @@ class SummaryBuilder {
       const double d = ReadNumber(message + default_column.offset, default_column.type);
       if (!std::isnan(d)) default_value = d;
     }
-    const auto [it, inserted] = parameter_index_.try_emplace(name, parameters_.size());
-    if (inserted) {
-      parameters_.push_back(Parameter{name, value, default_value, false});
-      current_values_.push_back(value);
+    auto it = parameters_.lower_bound(name);
+    if (it == parameters_.end() || it->first != name) {
+      parameters_.emplace_hint(it, std::string(name), ParameterState{Parameter{std::string(name), value, default_value, false}, value});
       return;
     }
-    double& current = current_values_[it->second];
-    if (std::memcmp(&current, &value, sizeof value) == 0) return;
-    current = value;
+    ParameterState& p = it->second;
+    if (std::memcmp(&p.current_value, &value, sizeof value) == 0) return;
+    p.current_value = value;
     if (!data_started_) {
-      parameters_[it->second].value = value;
-      if (default_value) parameters_[it->second].default_value = default_value;
+      p.start.value = value;
+      if (default_value) p.start.default_value = default_value;
       return;
     }
-    parameter_changes_.push_back(ParameterChange{time_s, name, value});
+    parameter_changes_.push_back(ParameterChange{time_s, std::string(name), value});
   }
 
   void TakeText(const MessageFormat& format, const std::uint8_t* message, double time_s) {
@@ -966,9 +975,11 @@ class SummaryBuilder {
   std::array<std::size_t, 256> last_count_{};
   bool any_time_ = false, data_started_ = false;
   double start_time_s_ = 0.0, end_time_s_ = 0.0;
-  std::vector<Parameter> parameters_;
-  std::vector<double> current_values_;
-  std::unordered_map<std::string, std::size_t> parameter_index_;
+  struct ParameterState {
+    Parameter start;
+    double current_value = 0.0;  ///< the latest logged, to tell a change from a repeat
+  };
+  std::map<std::string, ParameterState, std::less<>> parameters_;  ///< by name, as the summary lists them
   std::vector<ParameterChange> parameter_changes_;
   std::vector<LoggedMessage> messages_;
   std::map<std::string, std::string> info_;
