@@ -396,7 +396,7 @@ class DataflashStream {
     const Column& c = format.columns[static_cast<std::size_t>(plan.instance_column)];
     const std::optional<std::int64_t> v = ReadInteger(message + c.offset, c.type);
     if (!v || *v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max()) {
-      Fail(file_name_, offset, "expected an instance number in column " + c.label + " of " + Printable(format.name) +
+      Fail(file_name_, offset, "expected an instance number in column " + Printable(c.label) + " of " + Printable(format.name) +
                                    ", found " + std::to_string(ReadNumber(message + c.offset, c.type)));
     }
     return static_cast<int>(*v);

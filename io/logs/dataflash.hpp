@@ -15,8 +15,13 @@
 //   values      c C e E scaled by 0.01 and L by 1e-7, as the format character says; any other numeric
 //               column multiplied by its FMTU multiplier, so every value is in the unit `units` names
 //               (e.g. CTUN CRt in m/s where the raw value is cm/s). See dataflash.cpp, "Multipliers".
-//   time        TimeUS (µs) / 1e6 is time_s; a message without TimeUS (FMT) takes the time of the last
-//               TimeUS seen in the log (0 before the first).
+//               A type's FMTU applies to all its rows, those logged before it included (ArduPilot
+//               writes some FMTUs after the first rows of their type; pymavlink applies them to the
+//               whole log too).
+//   time        TimeUS (µs) / 1e6 is time_s, and the TimeUS field is in seconds as well (its FMTU says
+//               unit s, multiplier 1e-6); a message without TimeUS (FMT) takes the time of the last
+//               TimeUS seen in the log (0 before the first). start/end_time_s: the earliest and latest
+//               TimeUS. DataFlash marks no dropouts: `dropouts` stays empty.
 //   parameters  the first PARM of each name; a PARM for a name already seen with another value, once
 //               data other than FMT/FMTU/UNIT/MULT/PARM has been logged, is a ParameterChange.
 //   messages    MSG texts (level -1: DataFlash gives none).
