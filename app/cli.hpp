@@ -1,4 +1,4 @@
-// The command line: `quadtune <command> [options]` (ARCHITECTURE.md "Command-line contract").
+// The command line: `quadtune <command> [options]` (docs/architecture.md "Command-line contract").
 #pragma once
 
 #include <ostream>

@@ -49,7 +49,7 @@ po::options_description Options() {
        "the others all their tunable parameters, tied by the problem's axis symmetry.")
       ("all-parameters", po::bool_switch(),
        "with --tune: every family, the problem's own too, searches all its tunable parameters in their default "
-       "ranges (tied by the problem's axis symmetry); for DCLIPID this is DCLIPID.md 3.4 (b) 'free' tuning.")
+       "ranges (tied by the problem's axis symmetry); for DCLIPID this is docs/controllers.md §3.4 (b) 'free' tuning.")
       ("budget", po::value<long long>()->value_name("N"),
        "with --tune: evaluations per family, split 2:1 between the global and the local stage (as tune --budget). "
        "Default: the problem file's.")
@@ -57,7 +57,7 @@ po::options_description Options() {
        "threads, 1..256: the three controllers' experiments run side by side, and --tune flies the runs of one "
        "evaluation in parallel; results do not depend on T. Default: the problem file's optimizer.threads.")
       ("position-noise", po::value<double>()->value_name("M"),
-       "sigma of white position-sensor noise in the wind tests [m], 0..0.2 (DCLIPID.md 4.1 allows 0.03-0.05 as a "
+       "sigma of white position-sensor noise in the wind tests [m], 0..0.2 (docs/experiments.md §4.1 allows 0.03-0.05 as a "
        "calibration aid). Default: 0.")
       ("out", po::value<std::string>()->value_name("DIR"),
        "folder for the plots, the CSV tables, report.txt, compare.json and (--tune) the tuned gains. Default: "
@@ -262,12 +262,12 @@ struct PendingFile {
 std::string CompareHelp() {
   std::ostringstream h;
   h << "quadtune compare: fly the paper's experiments with pid, cascade and dclipid on one airframe and print them\n"
-       "in the paper's layout beside the paper's reported numbers (Zhang et al. 2024; DCLIPID.md section 4.3).\n\n"
+       "in the paper's layout beside the paper's reported numbers (Zhang et al. 2024; docs/experiments.md §4.3).\n\n"
        "Usage:\n"
        "  quadtune compare [--problem P.yaml] [--tune [--all-parameters] [--budget N]] [--threads T] [--position-noise M]\n"
        "                   [--out DIR] [--json] [--force] [--quick]\n\n"
     << Options()
-    << "\nExperiments (DCLIPID.md section 4.1):\n"
+    << "\nExperiments (docs/experiments.md §4.1):\n"
        "  Fig. 8a-c  1 m step on x, y, z at once, 10 s, no wind: rise time 10-90 %, overshoot, oscillations\n"
        "  Fig. 8d-f  0.1*sin(t) m on x, y, z, 40 s: delay (cross-correlation) and max error\n"
        "  Table 4    hover at (0, 0, 2) m, fan wind along +x 1.0 -> 2.5 (40 s) -> 3.6 m/s (90 s), 100 s, Dryden\n"

@@ -1,5 +1,5 @@
 // `quadtune identify`: fit the motor/ESC model (T_m, delay, throttle map) to a thrust-stand or flight
-// log and write the airframe motor section, per-step plots and a report (ARCHITECTURE.md
+// log and write the airframe motor section, per-step plots and a report (docs/architecture.md
 // "Command-line contract").
 #pragma once
 

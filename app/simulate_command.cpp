@@ -262,7 +262,7 @@ std::string SimulateHelp() {
        "                    [--json] [--force]\n"
        "  quadtune simulate [--airframe A.yaml] --commands CMD.csv [--out traj.csv] [--plot fig.png] [--json] [--force]\n\n"
     << Options()
-    << "\nModel: RK4 rigid body with motor lag and delay (DCLIPID.md section 1), physics at 1000 Hz for scenarios;\n"
+    << "\nModel: RK4 rigid body with motor lag and delay (docs/model.md §1.1–§1.6), physics at 1000 Hz for scenarios;\n"
        "the controller's loops run at the loop_rates_hz of its gains file. World frame ENU (z up), body FLU.\n"
        "Bundled configs: " << BundledConfigDir().string() << " (override with the environment variable\n"
        "QUADTUNE_CONFIG_DIR).\n\n"

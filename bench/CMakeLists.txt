@@ -1,5 +1,6 @@
 # bench/: Google Benchmark timings of the hot path (plant step, closed-loop step, whole scenarios).
-# Depends on core/ and cost/ (and the test airframe header); nothing depends on it.
+# Also the flight-log readers (io/logs/). Depends on everything below app/ and on app/ for the tuner
+# benchmarks; nothing depends on it.
 find_package(benchmark 1.7 REQUIRED)
 
 if(CMAKE_BUILD_TYPE AND NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
@@ -8,7 +9,7 @@ if(CMAKE_BUILD_TYPE AND NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$
 endif()
 
 add_executable(quadtune_bench quadtune_bench.cpp lanes_bench.cpp objective_bench.cpp identify_bench.cpp
-                              tune_bench.cpp)
+                              tune_bench.cpp ulog_bench.cpp dataflash_bench.cpp)
 target_link_libraries(quadtune_bench PRIVATE quadtune_core quadtune_cost benchmark::benchmark quadtune_optimize quadtune_app)
 target_include_directories(quadtune_bench PRIVATE "${PROJECT_SOURCE_DIR}")
 quadtune_warnings(quadtune_bench)

@@ -1,7 +1,7 @@
-// Timings of the simulation hot path (ARCHITECTURE.md "Determinism and speed"): one RK4 plant step,
+// Timings of the simulation hot path (docs/architecture.md "Determinism and speed"): one RK4 plant step,
 // one closed-loop step (controller Update + plant Step) per controller family, and a whole 10 s,
 // 1 kHz step scenario through Simulate(). "items_per_second" is physics steps per second.
-// The paper airframe (DCLIPID.md §1.2): the plant benchmarks with the lagged, delayed motors
+// The paper airframe (docs/model.md §1.2): the plant benchmarks with the lagged, delayed motors
 // (T_m 0.02 s, τ 4 ms) and with ideal motors; the closed loops with the paper's default ideal motors,
 // because DCLIPID's default gains do not hold the 1 m step with T_m 0.02 s and τ 4 ms together (it
 // tips over at 1.9 s; cascade and PID fly either way).

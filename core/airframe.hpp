@@ -1,4 +1,4 @@
-// Airframe: the immutable physical model of one quadrotor (DCLIPID.md §1.2–§1.4).
+// Airframe: the immutable physical model of one quadrotor (docs/model.md §1.2–§1.4).
 // Frames: world W is ENU (z up), body B is FLU (x nose, y left, z up).
 #pragma once
 
@@ -51,7 +51,7 @@ struct MotorModel {
   }
 };
 
-/// Aerodynamic drag on the air-relative velocity v_air = v − v_wind (ECOSYSTEM.md §5.3, DCLIPID.md §1.5):
+/// Aerodynamic drag on the air-relative velocity v_air = v − v_wind (docs/environment.md §5.3, docs/model.md §1.5):
 ///   rotor (linear) drag   F_B = −m·diag(d_xy, d_xy, d_z)·R_BW·v_air · ΣΩ/(4 Ω_hover)
 ///   body (quadratic) drag F_W = −k_q·|v_air|·v_air, acting at `centre_offset_m` above the CG on z_B.
 /// All zero (the default and the paper's model) means no drag.
@@ -84,7 +84,7 @@ struct Airframe {
   [[nodiscard]] double HoverSpeed() const;
 };
 
-/// The paper's square X (DCLIPID.md §1.4): M1 rear-right CW, M2 front-left CW, M3 rear-left CCW,
+/// The paper's square X (docs/model.md §1.4): M1 rear-right CW, M2 front-left CW, M3 rear-left CCW,
 /// M4 front-right CCW, each at distance `arm_length_m` from the centre on the diagonals.
 std::array<Rotor, 4> SquareXRotors(double arm_length_m);
 

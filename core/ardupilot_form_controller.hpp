@@ -1,5 +1,5 @@
 // A simulator controller that computes ArduPilot Copter's own control laws from ArduPilot parameters
-// (`quadtune export --format ardupilot`, ECOSYSTEM.md §2). Sources, ArduPilot/ardupilot libraries/:
+// (`quadtune export --format ardupilot`, docs/firmware.md §2). Sources, ArduPilot/ardupilot libraries/:
 //   AC_PID/AC_PID.cpp            out = P·e_f + I + D·ė_f, FF·target added by the caller; target, error and
 //                                derivative first-order filters FLTT / FLTE / FLTD; D on the filtered ERROR
 //   AC_AttitudeControl           attitude error split into thrust vector and heading, angle P through

@@ -1,4 +1,4 @@
-// PX4-structured cascade PID (DCLIPID.md §2, the paper's "cascade PID" baseline):
+// PX4-structured cascade PID (docs/controllers.md §2.1–§2.7, the paper's "cascade PID" baseline):
 //   position P → velocity PID → acceleration → thrust + (φ_sp, θ_sp) → attitude P → Euler→body
 //   → body-rate PID (derivative on measurement) → corrected Eq. 20 → mixer⁻¹ → Ω_cmd.
 #pragma once

@@ -1,4 +1,4 @@
-// Pieces shared by the three controllers (DCLIPID.md §2.4–§2.6): attitude extraction, Euler kinematics,
+// Pieces shared by the three controllers (docs/controllers.md §2.4–§2.6): attitude extraction, Euler kinematics,
 // the corrected paper Eq. 20 (angular acceleration → torque) and the setpoint / state types.
 #pragma once
 
@@ -59,7 +59,7 @@ inline EulerSinCos EulerSinCosFromElements(const EulerRotationElements& r) {
 double WrapAngle(double angle_rad);
 
 /// Collective thrust and roll/pitch setpoints that realise a desired world acceleration (without
-/// gravity) u = (u_x, u_y, u_z) at yaw ψ (DCLIPID.md §2.4, exact inversion of R = Rz·Ry·Rx).
+/// gravity) u = (u_x, u_y, u_z) at yaw ψ (docs/controllers.md §2.4, exact inversion of R = Rz·Ry·Rx).
 struct ThrustAndTilt {
   double thrust_N = 0.0;
   double roll_sp_rad = 0.0;
@@ -84,7 +84,7 @@ inline ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const Euler
   return out;
 }
 
-/// Body rates (p, q, r) from Euler-angle rates (φ̇, θ̇, ψ̇) at the given attitude (DCLIPID.md §1.1).
+/// Body rates (p, q, r) from Euler-angle rates (φ̇, θ̇, ψ̇) at the given attitude (docs/model.md §1.1).
 Eigen::Vector3d BodyRatesFromEulerRates(const EulerAngles& attitude, const Eigen::Vector3d& euler_rates);
 
 /// Corrected paper Eq. 20: torque that gives body angular acceleration u_B under the rigid-body
@@ -101,7 +101,7 @@ double NetRotorSpeed(const Airframe& airframe, const Eigen::Vector4d& rotor_spee
 namespace quadtune {
 
 /// Test signals added to a controller's loop outputs, to measure loop margins with the loop broken at
-/// the plant input (cost/margins): L(jω) = −U_controller/U_plant at the break point. Zero in normal runs.
+/// the plant input (analysis/margins): L(jω) = −U_controller/U_plant at the break point. Zero in normal runs.
 struct LoopInjection {
   Eigen::Vector3d angular_acceleration_B_rad_s2 = Eigen::Vector3d::Zero();  ///< added to the rate-loop output
   Eigen::Vector3d acceleration_W_m_s2 = Eigen::Vector3d::Zero();            ///< added to the velocity/position-loop output
@@ -149,7 +149,7 @@ class CascadeSchedule {
   LoopDivider position_, attitude_;
 };
 
-/// Attitude error (φ_sp − φ, θ_sp − θ, wrap(ψ_sp − ψ)) of DCLIPID.md §2.5.
+/// Attitude error (φ_sp − φ, θ_sp − θ, wrap(ψ_sp − ψ)) of docs/controllers.md §2.5.
 Eigen::Vector3d AttitudeError(const ThrustAndTilt& tilt_sp, double yaw_sp_rad, const EulerAngles& attitude);
 
 /// Thrust and desired body angular acceleration → rotor speed commands: the corrected paper Eq. 20,

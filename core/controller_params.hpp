@@ -10,7 +10,7 @@
 namespace quadtune {
 
 /// Rates of the loops [Hz]. The innermost loop rate must divide the physics rate, and each outer loop
-/// rate must divide the loop inside it; all 1 kHz in the paper (DCLIPID.md A33).
+/// rate must divide the loop inside it; all 1 kHz in the paper (docs/ambiguities.md A33).
 struct LoopRates {
   double position_hz = 1000.0;
   double attitude_hz = 1000.0;
@@ -66,12 +66,12 @@ void VisitPidLimits(Self& limits, V&& visit, const std::string& prefix, const ch
 /// a firmware should be tuned with that firmware's form: the forms differ while the attitude lags a new
 /// tilt setpoint (PX4) or while climbing and sinking (ArduPilot).
 enum class ThrustForm {
-  kPaperEq20,  ///< DCLIPID.md §2.4: F = m (g + u_z) / (cos φ cos θ), MEASURED angles; tilt along (u_x, u_y, g + u_z)
+  kPaperEq20,  ///< docs/controllers.md §2.4: F = m (g + u_z) / (cos φ cos θ), MEASURED angles; tilt along (u_x, u_y, g + u_z)
   kPx4,        ///< PX4 PositionControl, MPC_ACC_DECOUPLE = 0: F = m (g + u_z) / cos(DESIRED tilt), total tilt limit
   kArduPilot,  ///< ArduPilot AC_PosControl: lean angles atan(a/g) without u_z; F over the measured tilt (angle boost)
 };
 
-/// Velocity PID per world axis → desired acceleration, then thrust and tilt (DCLIPID.md §2.3–§2.4).
+/// Velocity PID per world axis → desired acceleration, then thrust and tilt (docs/controllers.md §2.3–§2.4).
 /// Shared by the cascade and DCLIPID controllers (the paper keeps this loop a PID in both).
 struct VelocityLoopParams {
   PidGains x{.kp = 2.0, .ki = 0.5, .kd = 0.0};

@@ -1,4 +1,4 @@
-// DCLIPID (Zhang et al. 2024, Sec. 4; DCLIPID.md §3): the cascade of §2 with
+// DCLIPID (Zhang et al. 2024, Sec. 4; docs/controllers.md §3.1–§3.5): the cascade of §2 with
 //   position P → (K/β)·tanh(β·e) = V·tanh(K·e/V)            (paper Sec. 4.2, A18)
 //   attitude P → W·tanh(K·e/W)
 //   rate PID   → HSIC-PID per body axis (paper Eqs. 16–18)

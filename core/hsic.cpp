@@ -1,4 +1,4 @@
-// Paper Eqs. 16–18 (Zhang et al. 2024), rule table resolved in DCLIPID.md §3.3 and A19–A25.
+// Paper Eqs. 16–18 (Zhang et al. 2024), rule table resolved in docs/controllers.md §3.3 and docs/ambiguities.md A19–A25.
 #include "core/hsic.hpp"
 
 #include <algorithm>

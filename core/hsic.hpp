@@ -1,5 +1,5 @@
 // HSIC-PID: the "humanoid intelligent" rule-based rate loop of DCLIPID (paper Eqs. 16–18, as
-// resolved in DCLIPID.md §3.3). One instance per body axis; input e = ω_sp − ω [rad/s], output a desired
+// resolved in docs/controllers.md §3.3). One instance per body axis; input e = ω_sp − ω [rad/s], output a desired
 // angular acceleration [rad/s²]. Incremental: every mode changes u(t−1) by some Δu, then clamps.
 #pragma once
 

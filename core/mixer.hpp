@@ -1,4 +1,4 @@
-// Mixer and allocation derived from rotor geometry (paper Eqs. 5–10, corrected in DCLIPID.md §1.4).
+// Mixer and allocation derived from rotor geometry (paper Eqs. 5–10, corrected in docs/model.md §1.4).
 // Each rotor i at r_i = (x_i, y_i, z_i) in FLU pushes f_i = c_T·Ω_i² along +z_B, so
 //   F = Σ f_i,  τ_x = Σ y_i f_i,  τ_y = −Σ x_i f_i,  τ_z = −Σ s_i c_Q Ω_i²
 // (s_i = +1 for a rotor spinning about +z_B). For the paper's square X this is exactly Eqs. 8–9 with

@@ -1,4 +1,4 @@
-// Discrete positional PID of paper Eq. 14 (DCLIPID.md §2.3) with the derivative taken on the
+// Discrete positional PID of paper Eq. 14 (docs/controllers.md §2.3) with the derivative taken on the
 // measurement (no kick at setpoint steps, as PX4 does), a first-order derivative low-pass, a clamped
 // integrator and a clamped output.
 #pragma once

@@ -1,4 +1,4 @@
-// The paper's "conventional PID" (DCLIPID.md §4.1 item 5): two single loops, no velocity or rate loop.
+// The paper's "conventional PID" (docs/experiments.md §4.1 item 5): two single loops, no velocity or rate loop.
 //   position PID (derivative on measured position) → acceleration → thrust + (φ_sp, θ_sp)
 //   angle PID (derivative on measured angle) → angular acceleration → corrected Eq. 20 → mixer⁻¹.
 #pragma once

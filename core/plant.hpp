@@ -1,4 +1,4 @@
-// The rigid-body quadrotor with motor lag and pure delay (DCLIPID.md §1.3–§1.6, paper Eqs. 1–13):
+// The rigid-body quadrotor with motor lag and pure delay (docs/model.md §1.3–§1.6, paper Eqs. 1–13):
 //   ṗ_W = v_W
 //   v̇_W = −g e3 + R_WB(q)·(0, 0, F/m) + (F_drag_W + F_ext_W)/m
 //   q̇   = ½ q ⊗ (0, ω_B)

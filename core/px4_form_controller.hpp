@@ -1,6 +1,6 @@
 // A simulator controller that computes PX4's own multicopter control laws from PX4 parameters, for
 // checking that exported parameter files mean on the vehicle what the gains meant in the simulator
-// (`quadtune export --format px4`, ECOSYSTEM.md §1.3–§1.5). Sources, PX4/PX4-Autopilot:
+// (`quadtune export --format px4`, docs/firmware.md §1.3–§1.5). Sources, PX4/PX4-Autopilot:
 //   src/lib/rate_control/rate_control.cpp      τ = K·P·e + I − K·D·ω̇ + FF·ω_sp (normalised torque),
 //                                              I += φ(e)·K·I·e·dt, |I| ≤ INT_LIM, φ = max(0, 1 − (e/400°/s)²)
 //   mc_att_control/AttitudeControl.cpp         quaternion P with MC_YAW_WEIGHT, rate limits MC_*RATE_MAX
@@ -140,7 +140,7 @@ class Px4FormController {
 /// Hamilton product and helpers on (w, x, y, z) quaternions, shared by the firmware-form controllers.
 Eigen::Vector4d QuatMultiply(const Eigen::Vector4d& a, const Eigen::Vector4d& b);
 Eigen::Vector4d QuatConjugate(const Eigen::Vector4d& q);
-/// PX4 AttitudeControl::update (mc_att_control/AttitudeControl/AttitudeControl.cpp, ECOSYSTEM.md §1.4): the
+/// PX4 AttitudeControl::update (mc_att_control/AttitudeControl/AttitudeControl.cpp, docs/firmware.md §1.4): the
 /// body-rate setpoint for attitude q_WB and setpoint (quaternion P on the reduced tilt-first error, yaw
 /// weighted by MC_YAW_WEIGHT, MC_YAW_P divided by it, limited to MC_*RATE_MAX). Also used by the
 /// simulator's cascade in velocity_pid.thrust_form px4.

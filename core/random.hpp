@@ -1,4 +1,4 @@
-// The project's own random numbers (ARCHITECTURE.md "Determinism"): xoshiro256** seeded by SplitMix64,
+// The project's own random numbers (docs/architecture.md "Determinism"): xoshiro256** seeded by SplitMix64,
 // uniform doubles from the top 53 bits, normals by Box–Muller. The standard library's distributions
 // differ between implementations; these give the same sequence everywhere.
 #pragma once

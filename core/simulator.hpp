@@ -19,7 +19,7 @@ struct SimulationOptions {
   double duration_s = 10.0;
   double physics_rate_hz = 1000.0;
   // Divergence limits: beyond any of these the run stops.
-  double max_distance_m = 100.0;        ///< |position − start| (DCLIPID.md §1.6)
+  double max_distance_m = 100.0;        ///< |position − start| (docs/model.md §1.6)
   double max_body_rate_rad_s = 100.0;   ///< |ω| (≈ 5700 °/s)
   double max_tilt_rad = M_PI / 2.0;     ///< angle between z_B and z_W; π/2 = flipped over; π disables
 };

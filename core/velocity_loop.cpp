@@ -22,7 +22,7 @@ double MaxThrust(const Airframe& a) {
 // PX4 PositionControl::_accelerationControl (MPC_ACC_DECOUPLE = 0), ControlMath::limitTilt and the
 // thrust saturation of PositionControl::_velocityControl, in ENU (z up). Returns the normalised thrust
 // vector (one unit of collective = the four rotors' full thrust, so MPC_THR_HOVER = m g / that).
-// PX4/PX4-Autopilot src/modules/mc_pos_control/PositionControl/PositionControl.cpp (ECOSYSTEM.md §1.5):
+// PX4/PX4-Autopilot src/modules/mc_pos_control/PositionControl/PositionControl.cpp (docs/firmware.md §1.5):
 //   body_z = normalize(-acc_sp.xy, g [+ -acc_sp.z]); limitTilt(body_z, e_z, MPC_TILTMAX_AIR)
 //   thrust_ned_z = acc_sp.z * (hover / g) - hover; collective = min(thrust_ned_z / body_z.z, -MPC_THR_MIN)
 //   _thr_sp = body_z * collective
@@ -173,7 +173,7 @@ ThrustAndTilt VelocityLoop::ArduPilotUpdate(const Eigen::Vector3d& v_sp, const E
 }
 
 // PX4 PositionControl::_velocityControl (PX4/PX4-Autopilot src/modules/mc_pos_control/PositionControl/
-// PositionControl.cpp, ECOSYSTEM.md §1.5), in ENU. Unlike the Pid of the other forms:
+// PositionControl.cpp, docs/firmware.md §1.5), in ENU. Unlike the Pid of the other forms:
 //  * the integrator is updated AFTER the output (forward Euler: acc_sp uses the previous _vel_int);
 //  * |_vel_int.z| <= g, and no other clamp (velocity_pid.integrator_limit and output_limit are not PX4's
 //    and are not applied in this form);

@@ -1,12 +1,12 @@
 // The velocity loop shared by the cascade and DCLIPID controllers: PID per world axis on
 // e = v_sp − v giving a desired acceleration, then collective thrust and roll/pitch setpoints
-// (DCLIPID.md §2.3–§2.4) in one of three forms (VelocityLoopParams::thrust_form):
+// (docs/controllers.md §2.3–§2.4) in one of three forms (VelocityLoopParams::thrust_form):
 //
 //   paper_eq20  ThrustAndTiltFromAcceleration (core/control_common): F = m (g + u_z) / max(cos φ cos θ, 0.5)
 //               with the MEASURED roll and pitch (paper Eq. 20 u1); θ_sp, φ_sp tilt the thrust axis along
 //               (u_x, u_y, g + u_z); roll and pitch limited each.
 //   px4         PX4 PositionControl::_velocityControl and _accelerationControl with MPC_ACC_DECOUPLE = 0
-//               (ECOSYSTEM.md §1.5): body z along (u_x, u_y, g + u_z), its TOTAL tilt limited
+//               (docs/firmware.md §1.5): body z along (u_x, u_y, g + u_z), its TOTAL tilt limited
 //               (ControlMath::limitTilt), the collective projected on that DESIRED axis, F = m (g + u_z) /
 //               cos(tilt_sp), at least MPC_THR_MIN; then PX4's thrust saturation (vertical first, keeping
 //               MPC_THR_XY_MARG for the horizontal, |thrust| <= MPC_THR_MAX, PX4's defaults 0.12 / 1 / 0.3
@@ -14,7 +14,7 @@
 //               z frozen at the thrust limits, xy tracking anti-reset-windup (VelocityLoop::Px4Update).
 //               While the attitude lags a new tilt setpoint the thrust is cos(tilt)/cos(tilt_sp) times
 //               paper_eq20's.
-//   ardupilot   ArduPilot AC_PosControl (ECOSYSTEM.md §2): the horizontal acceleration limited to
+//   ardupilot   ArduPilot AC_PosControl (docs/firmware.md §2): the horizontal acceleration limited to
 //               g tan(tilt limit), lean angles θ_sp = atan(a_fwd / g), φ_sp = atan(a_right cos θ_sp / g)
 //               without the vertical acceleration (decoupled), and the throttle boosted by the MEASURED
 //               tilt (AC_AttitudeControl_Multi::get_throttle_boosted): F = m (g + u_z) k / clamp(cos φ cos θ,

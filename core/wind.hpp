@@ -1,5 +1,5 @@
 // Wind: a piecewise-constant mean profile, Dryden turbulence (MIL-F-8785C, low altitude) and discrete
-// 1 − cos gusts, all in world (ENU) axes. See ECOSYSTEM.md §5.1 for the model and its discrete scaling.
+// 1 − cos gusts, all in world (ENU) axes. See docs/environment.md §5.1 for the model and its discrete scaling.
 #pragma once
 
 #include <cstdint>
@@ -67,7 +67,7 @@ class WindField {
   Channel u_, v_, w_;  // longitudinal (along the mean wind), lateral, vertical
   Eigen::Vector3d along_W_ = Eigen::Vector3d::UnitX();
   Eigen::Vector3d across_W_ = Eigen::Vector3d::UnitY();
-  double noise_scale_ = 0.0;  // sqrt(π/Δt): unit one-sided PSD white noise (ECOSYSTEM.md §5.1)
+  double noise_scale_ = 0.0;  // sqrt(π/Δt): unit one-sided PSD white noise (docs/environment.md §5.1)
   bool designed_ = false;
 };
 

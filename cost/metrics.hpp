@@ -1,4 +1,4 @@
-// Response metrics with one written definition each (DCLIPID.md §4.2; MATLAB stepinfo conventions),
+// Response metrics with one written definition each (docs/experiments.md §4.2; MATLAB stepinfo conventions),
 // computed in one pass over the samples (meters take one sample at a time, keep O(1) state), so that
 // measuring costs little next to simulating. Times in s, distances in m. A metric that is not reached
 // (e.g. the response never gets to 90 %) is NaN, printed as null in JSON.

@@ -4,7 +4,7 @@
 // crash worse than a later one.
 //
 // Cost of one run (lower is better), by scenario kind:
-//   step      Σ_axes ITAE [m·s²]                      (DCLIPID.md §3.4 suggestion)
+//   step      Σ_axes ITAE [m·s²]                      (docs/controllers.md §3.4 suggestion)
 //   sine      Σ_axes max |r − y| [m] × 10
 //   waypoint  Σ_axes IAE [m·s] / |amplitude|
 //   hover     Σ_levels Σ_axes max |e| [m] × 10

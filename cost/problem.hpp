@@ -1,5 +1,5 @@
 // A tuning problem: which airframe, which controller and parameters, judged by which scenarios with
-// which weights, over which perturbed airframes, under which hard limits (ARCHITECTURE.md data flow).
+// which weights, over which perturbed airframes, under which hard limits (docs/architecture.md "Data flow").
 // Built by the front end from configs/problems/*.yaml; immutable while an Objective uses it.
 #pragma once
 

@@ -50,7 +50,7 @@ Scenario PaperSineScenario() {
 }
 
 namespace {
-// RflySim's C_d with a milder aerodynamic-centre offset (DCLIPID.md §1.5).
+// RflySim's C_d with a milder aerodynamic-centre offset (docs/model.md §1.5).
 AeroModel PaperWindDrag() { return AeroModel{.quadratic_drag_N_per_m2_s2 = 0.055, .centre_offset_m = 0.05}; }
 }  // namespace
 

@@ -1,4 +1,4 @@
-// Scenarios: what the vehicle is asked to do and in what world (DCLIPID.md §4.1).
+// Scenarios: what the vehicle is asked to do and in what world (docs/experiments.md §4.1).
 //   step        hover, then ξ_d = start + amplitude from t = 0 (paper Fig. 8a–c: (1, 1, 1) m, 10 s)
 //   sine        ξ_d = start + amplitude·sin(ω t) (Fig. 8d–f as resolved: 0.1·sin(t) m, 40 s)
 //   waypoint    fly from (0, 0, 0) to (5, 5, 5) m in level-2 wind (2.5 m/s), 45 s (Fig. 11)
@@ -32,7 +32,7 @@ struct Scenario {
   double arrival_radius_m = 0.3;  ///< waypoint: "arrived" within this distance of the target
   EnvironmentParams environment{};
   /// Wind acts through drag; an airframe without drag coefficients gets these in this scenario
-  /// (DCLIPID.md §1.5: RflySim's C_d = 0.055 N/(m/s)² at d_a = 0.05 m).
+  /// (docs/model.md §1.5: RflySim's C_d = 0.055 N/(m/s)² at d_a = 0.05 m).
   std::optional<AeroModel> drag_if_none{};
 
   [[nodiscard]] Setpoint At(double time_s) const;

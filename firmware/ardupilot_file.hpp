@@ -1,4 +1,4 @@
-// ArduPilot parameter files (ECOSYSTEM.md §2.1): `NAME,VALUE` lines with '#' comments, which Mission
+// ArduPilot parameter files (docs/firmware.md §2.1): `NAME,VALUE` lines with '#' comments, which Mission
 // Planner, MAVProxy and the firmware's own defaults parser (AP_Param, tokens split on ", =\t") all read.
 #pragma once
 

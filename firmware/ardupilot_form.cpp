@@ -200,7 +200,7 @@ ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& a
   const double t_max = airframe.thrust_coefficient_N_per_rad2_s2 * airframe.motor.speed_max_rad_s *
                        airframe.motor.speed_max_rad_s;
   std::vector<std::string>& n = c.plan.notes;
-  n.push_back("Conversion from the simulator's cascade to ArduPilot Copter (quadtune ECOSYSTEM.md 2), airframe '" +
+  n.push_back("Conversion from the simulator's cascade to ArduPilot Copter (quadtune docs/firmware.md section 2), airframe '" +
               airframe.name + "':");
   n.push_back("  AC_PID rate loop: out = P e_f + I + D de_f/dt + FF target, e = target - gyro [rad/s]. The motor");
   n.push_back("  matrix scales roll/pitch/yaw factors to +-0.5, so one unit of output is a torque G: roll");

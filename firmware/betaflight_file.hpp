@@ -1,4 +1,4 @@
-// Betaflight CLI text (ECOSYSTEM.md §3.1): '#' comments, `profile N`, `set NAME = VALUE` lines, `save`.
+// Betaflight CLI text (docs/firmware.md §3.1): '#' comments, `profile N`, `set NAME = VALUE` lines, `save`.
 #pragma once
 
 #include <filesystem>

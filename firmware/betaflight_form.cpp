@@ -68,7 +68,7 @@ BetaflightConversion ConvertToBetaflight(const CascadeParams& g, const Airframe&
   }
 
   std::vector<std::string>& n = plan.notes;
-  n.push_back("Conversion from the simulator's cascade rate loop to Betaflight (quadtune ECOSYSTEM.md 3), airframe '" +
+  n.push_back("Conversion from the simulator's cascade rate loop to Betaflight (quadtune docs/firmware.md section 3), airframe '" +
               airframe.name + "':");
   n.push_back("  Betaflight: PID sum = 0.032029 P e + 0.244381 I integral(e) (yaw x 2.5) - 0.000529 D dgyro/dt, e in");
   n.push_back("  deg/s; PID sum / 1000 is added to each motor's command (fraction of the output range, mix +-1).");

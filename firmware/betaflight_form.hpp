@@ -1,5 +1,5 @@
 // The conversion from the simulator's cascade rate gains to Betaflight's CLI gains (`quadtune export
-// --format betaflight`), by the source-level scaling of ECOSYSTEM.md §3 (betaflight src/main/flight/pid.h,
+// --format betaflight`), by the source-level scaling of docs/firmware.md §3 (betaflight src/main/flight/pid.h,
 // pid_init.c, pid.c, mixer.c):
 //   Kp = 0.032029·P, Ki = 0.244381·I (yaw ×2.5), Kd = 0.000529·D, Kf = 0.013754·F/100, on errors in deg/s,
 //   D on the (filtered) gyro; the PID sum /1000 is a fraction of the motor output range added to each

@@ -1,4 +1,4 @@
-// PX4 parameter files (ECOSYSTEM.md §1.1): QGroundControl `.params` (comment header, then one row per
+// PX4 parameter files (docs/firmware.md §1.1): QGroundControl `.params` (comment header, then one row per
 // parameter "VEHICLE-ID<TAB>COMPONENT-ID<TAB>NAME<TAB>VALUE<TAB>TYPE", type 9 REAL32 or 6 INT32), or
 // `param set NAME VALUE` lines for the SD card's etc/config.txt (UNIX line endings).
 #pragma once

@@ -228,7 +228,7 @@ Px4Conversion ConvertToPx4(const CascadeParams& g, const Airframe& airframe, con
   const double t_max = allocation.max_rotor_thrust_N();
   double inertial = std::max({std::abs(J.y() - J.z()), std::abs(J.z() - J.x()), std::abs(J.x() - J.y())});
   std::vector<std::string>& n = c.plan.notes;
-  n.push_back("Conversion from the simulator's cascade to PX4 (quadtune ECOSYSTEM.md 1.3-1.5), airframe '" +
+  n.push_back("Conversion from the simulator's cascade to PX4 (quadtune docs/firmware.md sections 1.3-1.5), airframe '" +
               airframe.name + "':");
   n.push_back("  PX4 rate loop: tau_n = K*(P*e + I*integral(e) - D*dw/dt) + FF*w_sp, e = w_sp - w [rad/s], tau_n a");
   n.push_back("  normalised torque. The allocator (normalised pseudo-inverse of the rotor geometry) makes one unit");

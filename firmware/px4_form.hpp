@@ -22,7 +22,7 @@
 namespace quadtune {
 
 /// One row of the PX4 parameter table: the name, the stored type, the documented range (PX4's
-/// parameter yaml files, see ECOSYSTEM.md §1.2), the unit, and the Px4Parameters field it sets
+/// parameter yaml files, see docs/firmware.md §1.2), the unit, and the Px4Parameters field it sets
 /// (in the file's units: degrees for MPC_TILTMAX_AIR, 0/1 for MPC_ACC_DECOUPLE).
 struct Px4ParameterSpec {
   const char* name;

@@ -1,6 +1,6 @@
 // Bad user input (a config, a CSV, a command line): one exception type whose message is ONE line,
 //   FILE:LINE: KEY: expected …, found …
-// so that the front end can print it as is and exit non-zero (ARCHITECTURE.md "Command-line contract").
+// so that the front end can print it as is and exit non-zero (docs/architecture.md "Command-line contract").
 #pragma once
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 // The tuner: a global NLopt search over the objective's parameters, then a local refinement
-// (ARCHITECTURE.md "Tuner"; options in, summary out, as Ceres does). The search runs in a normalised
+// (docs/architecture.md "Tuner"; options in, summary out, as Ceres does). The search runs in a normalised
 // space u ∈ [0, 1]ⁿ, logarithmic where the parameter space says so, so the bounds always hold.
 #pragma once
 

@@ -56,7 +56,7 @@ void WriteLoopMarginsJson(JsonWriter& j, const LoopMargins& m, const MarginLimit
 }
 
 void PrintCalibration(std::ostream& out, const WindCalibration& c) {
-  out << "wind calibration (DCLIPID.md section 4.1 item 3): the paper's wind figures are flights (GPS/T265 noise, fan\n"
+  out << "wind calibration (docs/experiments.md §4.1 item 3): the paper's wind figures are flights (GPS/T265 noise, fan\n"
          "turbulence), so the simulated wind force is scaled until the cascade PID's level-1 max error along the wind\n"
          "(x) is the paper's "
       << Format("%.2f", c.target_m) << " m; every controller then flies with the same scale.\n";

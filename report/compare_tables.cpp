@@ -157,7 +157,7 @@ Table StepTable(const std::vector<ResultSet>& sets) {
   Table t = ExperimentTable("fig8_step", "Fig. 8a-c: 1 m step on x, y and z at once (10 s, no wind, the airframe as it is)",
                             specs, sets);
   t.notes = {"rise time 10 % -> 90 % of the step (MATLAB stepinfo), overshoot above the 1 m target, oscillations = "
-             "local maxima above 1.02 m (DCLIPID.md section 4.2); the paper shows no conventional PID in Fig. 8.",
+             "local maxima above 1.02 m (docs/experiments.md §4.2); the paper shows no conventional PID in Fig. 8.",
              "paper text: the cascade rises 0.50 s slower on average and has two more oscillations in total."};
   return t;
 }
@@ -180,7 +180,7 @@ Table SineTable(const std::vector<ResultSet>& sets) {
                             specs, sets);
   t.notes = {"delay = the lag in [0, 2] s maximising the cross-correlation with the reference, max error = max |r - y|, "
              "both over whole periods from t = 2*pi s on. The paper gives no amplitude or frequency; 0.1*sin(t) m "
-             "fits its baseline figures (DCLIPID.md section 4.1).",
+             "fits its baseline figures (docs/experiments.md §4.1).",
              "paper text: the cascade lags 0.63 s more on average (its own per-axis values give 0.93 s) and its max "
              "error is 0.056 m larger."};
   return t;
@@ -216,7 +216,7 @@ Table HoverTable(const std::vector<ResultSet>& sets, const WindCalibration& c) {
                             "(90 s), 100 s, Dryden turbulence",
                             specs, sets);
   t.notes = {
-      "wind force calibrated (DCLIPID.md section 4.1 item 3): " +
+      "wind force calibrated (docs/experiments.md §4.1 item 3): " +
           (c.scales_linear ? "linear rotor drag d_xy = " + Format("%.3g", c.CalibratedAero().linear_drag_xy_1_s) + " 1/s"
                            : "quadratic drag x " + Format("%.3g", c.drag_scale)) +
           " so that the cascade PID's level-1 max x error is " + Format("%.3f", c.achieved_m[0]) + " m (paper " +
@@ -274,7 +274,7 @@ Table WaypointTable(const std::vector<ResultSet>& sets) {
                             "Fig. 11: flight from (0, 0, 0) to (5, 5, 5) m in level-2 wind (2.5 m/s along +x, "
                             "Dryden turbulence, calibrated drag), 45 s",
                             specs, sets);
-  t.notes = {"time to reach = first time the distance to the target falls below 0.3 m for good (DCLIPID.md 4.1); "
+  t.notes = {"time to reach = first time the distance to the target falls below 0.3 m for good (docs/experiments.md §4.1); "
              "band, mean and max |error| after arrival: from the first time within 0.3 m to the end (overshoots count); "
              "error reduction (DCLIPID column) = cascade's max |error| per axis after arrival minus "
              "DCLIPID's (the paper does not define its figure). The paper's flight was outdoors in natural wind.",
@@ -286,7 +286,7 @@ const char* kLoopNames[] = {"rate roll", "rate pitch", "rate yaw", "position x",
 
 Table MarginTable(const std::vector<ResultSet>& sets, const MarginLimits& limits) {
   Table t{.id = "loop_margins",
-          .title = "Loop margins at hover (sine-dwell loop breaking at the plant input, cost/margins.hpp)",
+          .title = "Loop margins at hover (sine-dwell loop breaking at the plant input, analysis/margins.hpp)",
           .columns = ExperimentColumns(sets, false)};
   struct Quantity {
     const char* metric;

@@ -1,6 +1,6 @@
 // The tables of `quadtune compare`, in the paper's layout: one row per metric and axis, for each
 // controller (DCLIPID, cascade PID, conventional PID) the simulated figure beside the paper's reported
-// one (DCLIPID.md §4.3), and the controller that did best in the simulation. Printed as text, written
+// one (docs/experiments.md §4.3), and the controller that did best in the simulation. Printed as text, written
 // as CSV and JSON.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The paper's claims (its text, DCLIPID.md §4.3) checked against one set of simulated results: the
+// The paper's claims (its text, docs/experiments.md §4.3) checked against one set of simulated results: the
 // direction or ranking each claim asserts, with the numbers on both sides. Only directions and rankings
 // are judged, because the paper's gains (its Table 2) are missing and its wind figures are flights.
 #pragma once

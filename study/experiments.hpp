@@ -1,4 +1,4 @@
-// The paper's experiments flown for `quadtune compare` (DCLIPID.md §4.1): Fig. 8 step and sine in the
+// The paper's experiments flown for `quadtune compare` (docs/experiments.md §4.1): Fig. 8 step and sine in the
 // idealised world, the Table 4 fan-wind hover and the Fig. 11 flight to (5, 5, 5) m in wind, and the
 // loop margins of every controller. The wind tests need a wind-force calibration, because the paper's
 // wind numbers come from real flights: see CalibrateWind.
@@ -26,7 +26,7 @@ inline constexpr std::array<std::string_view, 3> kCompareFamilies{"dclipid", "ca
 struct CompareSettings {
   bool quick = false;              ///< fewer margin dwells (see CompareMarginOptions)
   SimulationOptions simulation{};  ///< physics rate and divergence limits (durations come from the scenarios)
-  /// T_m given to an airframe with ideal motors in the wind tests (DCLIPID.md §4.1 item 3) [s].
+  /// T_m given to an airframe with ideal motors in the wind tests (docs/experiments.md §4.1 item 3) [s].
   double wind_motor_time_constant_s = 0.02;
   double position_noise_m = 0.0;  ///< σ of the position sensor noise in the wind tests [m]
   /// The paper's cascade-PID level-1 max error along the wind (Table 4, x) that the calibration meets [m].
@@ -47,10 +47,10 @@ struct CalibrationPoint {
   bool diverged = false;
 };
 
-/// The wind-force calibration of DCLIPID.md §4.1 item 3: the drag model of the wind tests is scaled by
+/// The wind-force calibration of docs/experiments.md §4.1 item 3: the drag model of the wind tests is scaled by
 /// one factor s, found by a bracketing search in log s, until the cascade PID's level-1 (1 m/s) max
 /// error along the wind (x) equals the paper's 0.12 m. All controllers then fly with that factor.
-/// What s scales is the linear rotor drag d_xy, d_z (ECOSYSTEM.md §5.3: the dominant term of a rotor
+/// What s scales is the linear rotor drag d_xy, d_z (docs/environment.md §5.3: the dominant term of a rotor
 /// craft at low speed, force ∝ airspeed), or the quadratic body drag when the model has no linear term.
 struct WindCalibration {
   double drag_scale = 1.0;  ///< s
@@ -70,7 +70,7 @@ struct WindCalibration {
 };
 
 /// The drag the calibration starts from for an airframe without drag: linear rotor drag d_xy = 0.1 1/s,
-/// d_z = 0.05 1/s (the low end of ECOSYSTEM.md §5.3's 0.2-0.5 1/s and 0-0.1 1/s) plus the scenarios'
+/// d_z = 0.05 1/s (the low end of docs/environment.md §5.3's 0.2-0.5 1/s and 0-0.1 1/s) plus the scenarios'
 /// quadratic body drag, RflySim's C_d·A/2·ρ = 0.055 N/(m/s)² with the aerodynamic centre 0.05 m up.
 AeroModel DefaultWindDrag();
 

@@ -47,7 +47,7 @@ std::vector<PaperNumber> Build() {
                         step_source[a]));
     }
   }
-  // Fig. 8d-f: sine tracking (amplitude and frequency not given; 0.1 sin(t) m as DCLIPID.md §4.1 argues).
+  // Fig. 8d-f: sine tracking (amplitude and frequency not given; 0.1 sin(t) m as docs/experiments.md §4.1 argues).
   const char* sine_source[] = {"Fig. 8d (Sec. 5 text)", "Fig. 8e (Sec. 5 text)", "Fig. 8f (Sec. 5 text)"};
   const double delay[3][2] = {{0.30, 1.0}, {0.10, 1.2}, {0.30, 1.3}};
   const char* delay_text[3][2] = {{"0.30", "1.0"}, {"0.10", "1.2"}, {"0.30", "1.3"}};

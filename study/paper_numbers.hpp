@@ -1,5 +1,5 @@
 // The numbers the paper reports for its experiments (Zhang et al. 2024, CSSE 48(6); the table of
-// ../shared/design/DCLIPID.md §4.3, taken from the paper's text because its figures are not
+// docs/experiments.md §4.3, taken from the paper's text because its figures are not
 // available), as data: each number with the figure or table it comes from, so that `compare` can print
 // it beside the simulated value and a test can check it against the document.
 #pragma once
@@ -30,7 +30,7 @@ struct PaperNumber {
   std::string_view remark{};  ///< what the paper adds, e.g. "y starts to diverge"
 };
 
-/// Every number of DCLIPID.md §4.3, in the table's order.
+/// Every number of docs/experiments.md §4.3, in the table's order.
 const std::vector<PaperNumber>& PaperNumbers();
 
 /// The entry for (experiment, metric, axis, family), or null when the paper reports nothing there.

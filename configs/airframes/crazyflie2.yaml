@@ -4,7 +4,7 @@
 # physical constants); RotorPy rotorpy/vehicles/crazyflie_params.py (thrust coefficient, speed limits,
 # motor time constant, citing Förster 2015 and Eschmann et al. 2024); gym-pybullet-drones cf2x.urdf
 # (27 g, cross-check); Bitcraze crazyflie-firmware power_distribution_quadrotor.c (motor layout and spin).
-# ECOSYSTEM.md §5.2-§5.3. Frames: body FLU (x nose, y left, z up), as the Crazyflie's own; SI units.
+# docs/environment.md §5.2-§5.3. Frames: body FLU (x nose, y left, z up), as the Crazyflie's own; SI units.
 name: crazyflie2
 description: >-
   Crazyflie 2.x: 27 g, brushed 7x16 mm motors with 45 mm props on 46 mm arms, slow first-order motors
@@ -37,19 +37,19 @@ rotors:
     position_m: [0.03252691193458118, 0.03252691193458118, 0]
     spin: cw
 motor:
-  time_constant_s: 0.072        # RotorPy crazyflie_params tau_m (Eschmann et al. 2024, ECOSYSTEM.md §5.3)
+  time_constant_s: 0.072        # RotorPy crazyflie_params tau_m (Eschmann et al. 2024, docs/environment.md §5.3)
   delay_s: 0.002                # ESTIMATE: 1 kHz stabilizer loop + gyro filtering; not identified
   speed_min_rad_s: 0            # RotorPy rotor_speed_min (brushed motors can stop)
   speed_max_rad_s: 2500         # RotorPy rotor_speed_max
-# Linear rotor drag (ECOSYSTEM.md §5.3): RotorPy H = −ω_i·diag(k_d, k_d, k_z)·v with k_d = 10.2506e-07 and
+# Linear rotor drag (docs/environment.md §5.3): RotorPy H = −ω_i·diag(k_d, k_d, k_z)·v with k_d = 10.2506e-07 and
 # k_z = 7.553e-07 N/((rad/s)(m/s)) (Förster 2015); lumped d = 4·k·ω_hover/m at ω_hover = 1696.77 rad/s.
 aero:
-  linear_drag_xy_1_s: 0.2577    # 4 × 1.02506e-6 × 1696.77 / 0.027 (ECOSYSTEM.md lists 0.24 at RotorPy's 30 g)
+  linear_drag_xy_1_s: 0.2577    # 4 × 1.02506e-6 × 1696.77 / 0.027 (docs/environment.md §5.3 lists 0.24 at RotorPy's 30 g)
   linear_drag_z_1_s: 0.1899     # 4 × 7.553e-7 × 1696.77 / 0.027
   quadratic_drag_N_per_m2_s2: 0 # RotorPy crazyflie_params c_Dx = c_Dy = c_Dz = 0
   centre_offset_m: 0
 sources:
-  drag: RotorPy crazyflie_params k_d, k_z (Förster 2015), lumped as in ECOSYSTEM.md §5.3
+  drag: RotorPy crazyflie_params k_d, k_z (Förster 2015), lumped as in docs/environment.md §5.3
   identification: Förster 2015, ETH Zürich semester thesis "System Identification of the Crazyflie 2.0 Nano Quadrocopter"
   rotorpy: spencerfolk/rotorpy rotorpy/vehicles/crazyflie_params.py (k_eta, tau_m, rotor speed limits)
   layout: bitcraze/crazyflie-firmware src/modules/src/power_distribution_quadrotor.c (motor order, spin, arm length)

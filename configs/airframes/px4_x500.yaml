@@ -3,7 +3,7 @@
 # Sources: PX4/PX4-gazebo-models models/x500_base/model.sdf (mass, inertia, rotor poses, rotor inertia)
 # and models/x500/model.sdf (motor plugin: motorConstant, momentConstant, time constants, maxRotVelocity),
 # the same files as PX4-Autopilot Tools/simulation/gz/models/x500; PX4 airframe 4001_gz_x500
-# (SIM_GZ_EC_MIN/MAX = 150/1000 rad/s); ECOSYSTEM.md §5.2-§5.3.
+# (SIM_GZ_EC_MIN/MAX = 150/1000 rad/s); docs/environment.md §5.2-§5.3.
 # Frames: body FLU (x nose, y left, z up), as Gazebo's link poses; SI units.
 name: px4_x500
 description: >-
@@ -39,7 +39,7 @@ motor:
   delay_s: 0.004                # ESTIMATE: not in the gz model; 400 Hz actuator output + ESC processing ≈ 2.5 + 1.5 ms. Identify it (quadtune identify) for a real vehicle.
   speed_min_rad_s: 150          # airframe 4001_gz_x500: SIM_GZ_EC_MIN1..4 = 150 (armed idle)
   speed_max_rad_s: 1000         # <maxRotVelocity>1000.0; SIM_GZ_EC_MAX1..4 = 1000
-# Linear rotor drag (ECOSYSTEM.md §5.2-§5.3): gz MulticopterMotorModel F_i = −|ω_i|·k_d·v_⊥ with
+# Linear rotor drag (docs/environment.md §5.2-§5.3): gz MulticopterMotorModel F_i = −|ω_i|·k_d·v_⊥ with
 # <rotorDragCoefficient> k_d = 8.06428e-05 N/((rad/s)(m/s)); lumped d = 4·k_d·ω_hover/m at ω_hover = 757.35 rad/s.
 aero:
   linear_drag_xy_1_s: 0.1222    # 4 × 8.06428e-05 × 757.35 / 2.0 = 0.12215 (gz rotor drag acts in the rotor plane only)
@@ -47,7 +47,7 @@ aero:
   quadratic_drag_N_per_m2_s2: 0 # the gz model has no body drag
   centre_offset_m: 0
 sources:
-  drag: PX4/PX4-gazebo-models models/x500/model.sdf <rotorDragCoefficient>, lumped as in ECOSYSTEM.md §5.3
+  drag: PX4/PX4-gazebo-models models/x500/model.sdf <rotorDragCoefficient>, lumped as in docs/environment.md §5.3
   body: PX4/PX4-gazebo-models models/x500_base/model.sdf (mass, inertia, rotor link poses and inertia)
   motors: PX4/PX4-gazebo-models models/x500/model.sdf (MulticopterMotorModel plugin parameters)
   limits: PX4-Autopilot ROMFS init.d-posix/airframes/4001_gz_x500 (SIM_GZ_EC_MIN/MAX)

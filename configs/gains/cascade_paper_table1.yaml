@@ -4,7 +4,7 @@ controller: cascade
 airframe: paper_table1
 description: >-
   The C++ defaults (cascade: CascadeParams{}), written by app::SaveGains so that the file equals them
-  exactly. Loops at 1 kHz as in the paper (DCLIPID.md A33). Not tuned: a starting point for quadtune
+  exactly. Loops at 1 kHz as in the paper (docs/ambiguities.md A33). Not tuned: a starting point for quadtune
   tune.
 loop_rates_hz:
   position: 1000  # Hz

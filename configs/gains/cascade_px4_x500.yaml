@@ -9,7 +9,7 @@ description: >-
   MPC_Z_VEL_P/I_ACC 4/2), attitude P the PX4 v1.13 defaults (MC_ROLL_P/MC_PITCH_P 6.5, MC_YAW_P 2.8).
   Rate gains are PX4's MC_ROLLRATE_P/I/D 0.15/0.2/0.003 converted from normalised torque to angular
   acceleration with this airframe's torque per unit command, 2 d T_max / J = 2 x 0.246 m x 8.55 N /
-  0.0217 kg m^2 = 194 rad/s^2 (ECOSYSTEM.md 1.3): kp 29, ki 39, kd 0.58; yaw rate kp 8, ki 5 (PX4's
+  0.0217 kg m^2 = 194 rad/s^2 (docs/firmware.md §1.3): kp 29, ki 39, kd 0.58; yaw rate kp 8, ki 5 (PX4's
   0.2 would be 2.7 here, too sluggish; 8 is MC_YAWRATE_P 0.585, inside PX4's maximum 0.6 at this
   airframe's 13.7 rad/s^2 per unit yaw torque). Thrust and tilt in PX4's form
   (velocity_pid.thrust_form px4: collective projected on the desired tilt), so that 'quadtune export

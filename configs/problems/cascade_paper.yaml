@@ -1,5 +1,5 @@
 # quadtune problem: the PX4-structured cascade PID on the paper's airframe (ideal motors), judged by the
-# paper's Fig. 8 experiments; every loop gain tuned (the paper's Table 2 is missing, DCLIPID.md A28).
+# paper's Fig. 8 experiments; every loop gain tuned (the paper's Table 2 is missing, docs/ambiguities.md A28).
 name: cascade_paper
 description: cascade PID on the paper airframe, step and sine (paper Fig. 8), all loop gains
 airframe: ../airframes/paper_table1.yaml

@@ -27,7 +27,7 @@ tie:                                       # follower: leader (symmetric airfram
   attitude_p.pitch: attitude_p.roll
   rate_pid.pitch.kp: rate_pid.roll.kp
   rate_pid.pitch.ki: rate_pid.roll.ki
-bounds:    # ArduPilot's ranges (ECOSYSTEM.md 2.2, app/export_ardupilot_form.cpp) in the simulator's units
+bounds:    # ArduPilot's ranges (docs/firmware.md §2.2, app/export_ardupilot_form.cpp) in the simulator's units
   position_p.x: [0.5, 2]                   # PSC_POSXY_P 0.5..2
   position_p.z: [1, 3]                     # PSC_POSZ_P 1..3
   velocity_pid.x.kp: [0.5, 6]              # PSC_VELXY_P 0.1..6

@@ -28,7 +28,7 @@ tie:                                       # follower: leader (symmetric airfram
   rate_pid.pitch.kp: rate_pid.roll.kp
   rate_pid.pitch.ki: rate_pid.roll.ki
   rate_pid.pitch.kd: rate_pid.roll.kd
-bounds:    # PX4's ranges (ECOSYSTEM.md 1.2) in the simulator's units; the default search ranges of
+bounds:    # PX4's ranges (docs/firmware.md §1.2) in the simulator's units; the default search ranges of
            # velocity_pid.x.ki (0..10, PX4 0..60) and rate_pid.roll.kp/ki/kd (2..80, 0..50, 0..0.5; PX4
            # 0.01..0.5, >= 0, 0..0.01 x 194 rad/s^2 per unit roll torque) are inside PX4's already
   position_p.x: [0.2, 2]                   # MPC_XY_P 0..2

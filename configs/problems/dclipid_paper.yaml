@@ -1,6 +1,6 @@
 # quadtune problem: the default of `quadtune tune` and `quadtune compare`.
-# DCLIPID on the paper's airframe (DCLIPID.md §1.2, ideal motors), judged by the paper's Fig. 8
-# experiments. "Shared gains" tuning (DCLIPID.md §3.4 (a)): the velocity PID and the HSIC PID gains
+# DCLIPID on the paper's airframe (docs/model.md §1.2, ideal motors), judged by the paper's Fig. 8
+# experiments. "Shared gains" tuning (docs/controllers.md §3.4 (a)): the velocity PID and the HSIC PID gains
 # stay at the cascade baseline's values; the tanh outer laws and the HSIC rule parameters are tuned.
 # One extra airframe with mass and inertia drawn ±10 % keeps the gains from over-fitting the model
 # (and gives the two threads equal work).

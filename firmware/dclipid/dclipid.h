@@ -1,6 +1,6 @@
 /* dclipid.h: reference C99 implementation of the DCLIPID quadrotor controller step (Zhang et al. 2024,
  * "Intelligent PID Control Method for Quadrotor UAV with Serial Humanoid Intelligence", as resolved in
- * quadtune's DCLIPID.md §2–§3), for a firmware module to compile.
+ * quadtune's docs/controllers.md §2.1–§3.5), for a firmware module to compile.
  *
  *   position V·tanh(K·e/V) → velocity PID → thrust and (roll, pitch) setpoints → attitude W·tanh(K·e/W)
  *   → Euler→body rates → HSIC-PID per body axis → corrected Eq. 20 → mixer inverse → rotor speeds.

@@ -1,7 +1,7 @@
 // Loop margins against closed forms: first the margin extraction on analytic L(jω), then the sine-dwell
 // measurement on the simulator against linear models of the same loops derived below.
 //
-// Linear models used here (hover, small angles, all loops at 1 kHz, physics at 1 kHz; DCLIPID.md §1–§2):
+// Linear models used here (hover, small angles, all loops at 1 kHz, physics at 1 kHz; docs/model.md §1.1–§1.6 and docs/controllers.md §2.1–§2.7):
 //   motor:       M(s) = e^{−s(τ + h/2)}·sinc(ωh/2) / (T_m s + 1). The lag acts on Ω and torque ∝ Ω², so to
 //                first order it acts on the torque. e^{−sh/2}·sinc(ωh/2) = (1 − e^{−sh})/(sh) is the
 //                controller's zero-order hold; with a lag (relative degree 2) the aliased terms it neglects

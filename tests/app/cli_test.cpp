@@ -251,15 +251,15 @@ TEST(Cli, BadCommandCsvIsLocated) {
   EXPECT_EQ(run.err, csv.string() + ":3:11: cmd3_rad_s: expected a number, found 'x'\n");
 }
 
-// GOLDEN.md: the open-loop manoeuvres of the paper airframe with T_m = 0.02 s and τ = 4 ms (the bundled
+// docs/golden.md: the open-loop manoeuvres of the paper airframe with T_m = 0.02 s and τ = 4 ms (the bundled
 // paper_table1_lag airframe), replayed straight from the golden file; the end state must match its last
-// row (and GOLDEN.md §7).
+// row (and docs/golden.md §7).
 TEST(Cli, GoldenReplayReachesTheGoldenFinalState) {
   const auto golden = quadtune::test::SharedPath("data/golden/open_loop_maneuvers.csv");
   QUADTUNE_REQUIRE_SHARED_FILE(golden);
   ScratchDir dir;
   const Airframe lag = LoadAirframe(Config("airframes/paper_table1_lag.yaml"));
-  EXPECT_EQ(lag.motor.time_constant_s, 0.02);  // GOLDEN.md §2
+  EXPECT_EQ(lag.motor.time_constant_s, 0.02);  // docs/golden.md §2
   EXPECT_EQ(lag.motor.delay_s, 0.004);
   const auto out = dir / "replay.csv";
   const auto run = Cli({"simulate", "--airframe", Config("airframes/paper_table1_lag.yaml"), "--commands",
@@ -276,7 +276,7 @@ TEST(Cli, GoldenReplayReachesTheGoldenFinalState) {
                              "cmd4_rad_s"}) {
     EXPECT_NEAR(actual.at(column), expected.at(column), 1e-6) << column;
   }
-  // GOLDEN.md §7, as printed there (rounded).
+  // docs/golden.md §7, as printed there (rounded).
   EXPECT_NEAR(actual.at("x_m"), 13.476, 5e-4);
   EXPECT_NEAR(actual.at("y_m"), -11.358, 5e-4);
   EXPECT_NEAR(actual.at("z_m"), -23.628, 5e-4);

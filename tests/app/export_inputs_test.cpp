@@ -65,7 +65,7 @@ TEST(ExportInputs, AMissingAirframeQuantityIsNamedWithItsPlace) {
   // The conversions need the maximum rotor speed (T_max = c_T Ω_max², the allocation scale).
   const std::string text = ReadFile(kPaper);
   const std::string airframe =
-      WriteFile(dir / "no_max.yaml", Replace(text, "  speed_max_rad_s: 800     # DCLIPID.md §1.2 [SPEC]: T/W ≈ 4.1, saturation rarely binds\n", ""))
+      WriteFile(dir / "no_max.yaml", Replace(text, "  speed_max_rad_s: 800     # docs/model.md §1.2 [SPEC]: T/W ≈ 4.1, saturation rarely binds\n", ""))
           .string();
   for (const char* format : {"px4", "ardupilot", "betaflight"}) {
     ExpectOneLineError(Export(kCascade, format, {"--clamp"}, airframe), kExitBadInput,

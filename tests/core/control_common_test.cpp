@@ -1,4 +1,4 @@
-// Rotations and Euler angles (DCLIPID.md §1.1): R_WB(q) of paper Eq. 1 equals Rz(ψ)Ry(θ)Rx(φ), the
+// Rotations and Euler angles (docs/model.md §1.1): R_WB(q) of paper Eq. 1 equals Rz(ψ)Ry(θ)Rx(φ), the
 // extraction inverts it, the body-rate map inverts the Euler-rate kinematics, angle wrapping, and the
 // sign facts θ > 0 → thrust to +x, φ > 0 → thrust to −y. Also the two controller helpers that are
 // pure geometry/physics: thrust and tilt from a wanted acceleration (§2.4), torque from a wanted
@@ -80,7 +80,7 @@ TEST(Rotation, QuaternionMatrixIsZyxEulerAndExtractionInvertsIt) {
   }
 }
 
-// Euler-rate kinematics of DCLIPID.md §1.1 (body rates → Euler rates).
+// Euler-rate kinematics of docs/model.md §1.1 (body rates → Euler rates).
 Eigen::Vector3d EulerRatesFromBodyRates(double roll, double pitch, const Eigen::Vector3d& w) {
   const double sf = std::sin(roll), cf = std::cos(roll), tt = std::tan(pitch), ct = std::cos(pitch);
   return {w.x() + sf * tt * w.y() + cf * tt * w.z(), cf * w.y() - sf * w.z(), (sf * w.y() + cf * w.z()) / ct};
@@ -136,7 +136,7 @@ TEST(Rotation, WrapAngleMapsIntoMinusPiPi) {
   }
 }
 
-// DCLIPID.md §1.1: with ψ = 0, θ > 0 (nose down) tilts the thrust axis R e3 to +x and φ > 0 (left
+// docs/model.md §1.1: with ψ = 0, θ > 0 (nose down) tilts the thrust axis R e3 to +x and φ > 0 (left
 // side up) tilts it to −y; ψ > 0 turns the nose from +x towards +y (counter-clockwise from above).
 TEST(Rotation, SignFacts) {
   const Eigen::Vector3d e3(0, 0, 1), nose(1, 0, 0), left(0, 1, 0);
@@ -152,7 +152,7 @@ TEST(Rotation, SignFacts) {
 }
 
 
-// DCLIPID.md §2.4: the roll/pitch setpoints point the thrust axis R(φ_sp, θ_sp, ψ)·e3 along the wanted
+// docs/controllers.md §2.4: the roll/pitch setpoints point the thrust axis R(φ_sp, θ_sp, ψ)·e3 along the wanted
 // specific force u + g e3, at any yaw, and the thrust is m(g + u_z)/(cos φ cos θ) at the current
 // attitude (altitude priority). Exact trigonometric inversions: agreement to round-off (1e-12).
 TEST(ThrustAndTilt, SetpointsPointTheThrustAlongTheWantedForce) {
@@ -171,14 +171,14 @@ TEST(ThrustAndTilt, SetpointsPointTheThrustAlongTheWantedForce) {
     ASSERT_LT((axis - wanted).norm(), 1e-12) << "n = " << n;
     ASSERT_NEAR(out.thrust_N, airframe.mass_kg * (g + u.z()) / (std::cos(roll) * std::cos(pitch)), 1e-9);
   }
-  // The tilt limit clamps each angle: u_x > 0 needs θ > 0, u_y < 0 needs φ > 0 (DCLIPID.md §1.1).
+  // The tilt limit clamps each angle: u_x > 0 needs θ > 0, u_y < 0 needs φ > 0 (docs/model.md §1.1).
   const EulerAngles level = EulerFromQuaternion(Eigen::Vector4d(1, 0, 0, 0));
   const ThrustAndTilt steep = ThrustAndTiltFromAcceleration(Eigen::Vector3d(50, -50, 0), level, airframe, 0.3);
   EXPECT_EQ(steep.pitch_sp_rad, 0.3);
   EXPECT_EQ(steep.roll_sp_rad, 0.3);
 }
 
-// Corrected paper Eq. 20 (DCLIPID.md §2.6) against the rigid-body equation it inverts (§1.5):
+// Corrected paper Eq. 20 (docs/controllers.md §2.6) against the rigid-body equation it inverts (§1.5):
 // J ω̇ = τ − ω × (J ω) − ω × (J_r Ω_r e3). The torque returned for a wanted ω̇ must give back that ω̇,
 // evaluated here with Eigen's cross product (independent of the component formulas).
 TEST(TorqueFromAngularAcceleration, InvertsTheRigidBodyEquation) {

@@ -34,7 +34,7 @@ TEST(Random, SameSeedSameSequenceAndSaneMoments) {
 
 // Realised standard deviation of each Dryden channel against MIL-F-8785C's σ. The longitudinal
 // correlation time is L_u/V ≈ 5 s here, so 20 000 s hold ≈ 2000 independent samples: a 1.6 %
-// standard error of the std; the bilinear discretisation adds ≈ 1 % (ECOSYSTEM.md §5.1). Allow 6 %.
+// standard error of the std; the bilinear discretisation adds ≈ 1 % (docs/environment.md §5.1). Allow 6 %.
 TEST(Wind, DrydenIntensitiesMatchMilF8785C) {
   WindParams params;
   params.mean = {{0.0, Eigen::Vector3d(3.0, 0.0, 0.0)}};

@@ -1,5 +1,5 @@
 // The firmware-form controllers (core/px4_form_controller, core/ardupilot_form_controller): allocation
-// scaling against the closed forms of ECOSYSTEM.md, the zero case, the PX4 and ArduPilot laws in
+// scaling against the closed forms of docs/firmware.md, the zero case, the PX4 and ArduPilot laws in
 // isolation, PX4's default gains flying the x500 they were made for, and the velocity loop's thrust forms
 // (core/velocity_loop: paper_eq20, px4, ardupilot) against the firmware-form controllers' own formulas.
 #include <cmath>
@@ -42,7 +42,7 @@ TEST(Px4Allocation, SquareXScalingMatchesTheClosedForm) {
   const Airframe a = test::PaperAirframe();
   const Px4Allocation alloc(a);
   const double t_max = a.thrust_coefficient_N_per_rad2_s2 * 800.0 * 800.0;  // 20.032 N
-  // ECOSYSTEM.md §1.3: roll/pitch torque per unit = 2·d·T_max (d = 0.2 m arm); yaw = 4·c_Q·Ω_max².
+  // docs/firmware.md §1.3: roll/pitch torque per unit = 2·d·T_max (d = 0.2 m arm); yaw = 4·c_Q·Ω_max².
   EXPECT_NEAR(alloc.torque_per_unit_Nm().x(), 2.0 * 0.2 * t_max, 1e-9);
   EXPECT_NEAR(alloc.torque_per_unit_Nm().y(), 2.0 * 0.2 * t_max, 1e-9);
   EXPECT_NEAR(alloc.torque_per_unit_Nm().z(), 4.0 * a.torque_coefficient_Nm_per_rad2_s2 * 800.0 * 800.0, 1e-12);

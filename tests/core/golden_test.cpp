@@ -1,5 +1,5 @@
-// Golden-trajectory regression (shared/data/golden/GOLDEN.md): the open-loop rotor-speed manoeuvres
-// of DCLIPID.md §1 replayed through quadtune's RK4 plant and compared, row by row, with an
+// Golden-trajectory regression (docs/golden.md): the open-loop rotor-speed manoeuvres
+// of docs/model.md §1.1–§1.6 replayed through quadtune's RK4 plant and compared, row by row, with an
 // independent Python/DOP853 integration at rtol = atol = 1e-12.
 #include <array>
 #include <cmath>
@@ -74,7 +74,7 @@ TEST(GoldenTrajectory, Rk4PlantMatchesReferenceRowByRow) {
   const std::vector<Row> golden = ReadGolden(path);
   ASSERT_EQ(golden.size(), kRows);
 
-  // GOLDEN.md §2, built field by field.
+  // docs/golden.md §2, built field by field.
   const Airframe airframe = test::GoldenAirframe();
   ASSERT_NO_THROW(airframe.Validate());
   // §2: L = l·sin(π/4) = 0.1414213562373095 and Ω_h = 395.66339326095505, both to the last bit.
@@ -89,7 +89,7 @@ TEST(GoldenTrajectory, Rk4PlantMatchesReferenceRowByRow) {
   commands.reserve(golden.size());
   for (const Row& row : golden) commands.emplace_back(row[18], row[19], row[20], row[21]);
 
-  // Tolerances: GOLDEN.md §5 measures a one-step-per-ms RK4 (§1.6) against this file at 8.0e-9 m,
+  // Tolerances: docs/golden.md §5 measures a one-step-per-ms RK4 (§1.6) against this file at 8.0e-9 m,
   // 1.3e-8 m/s, 7.9e-10 (quaternion), 1.5e-8 rad/s and 1.2e-6 rad/s (rotors, in the motor transients);
   // the golden file's own error is ~1e-12. The limits below are those figures with a 2–2.5x margin:
   // a plain §1.6 RK4 of all 17 states lands near them, a plant that solves the linear motor lag
@@ -118,7 +118,7 @@ TEST(GoldenTrajectory, Rk4PlantMatchesReferenceRowByRow) {
         !(dp <= kPosTol && dv <= kVelTol && dq <= kQuatTol && dw <= kRateTol && dr <= kRotorTol)) {
       first_bad_row = k;
     }
-    // GOLDEN.md §6.1: the first command change (issued at 0.500 s) reaches the motors at 0.504 s, so
+    // docs/golden.md §6.1: the first command change (issued at 0.500 s) reaches the motors at 0.504 s, so
     // every row up to and including t = 0.504 s is exactly the initial hover.
     if (g[0] <= 0.504 && !BitEqual(x, initial)) ++hover_rows_changed;
   });
@@ -142,7 +142,7 @@ TEST(GoldenTrajectory, Rk4PlantMatchesReferenceRowByRow) {
   test::Report("max_rotor_speed_error_rad_s", max_rotor, kRotorTol);
 }
 
-// The command columns are exactly the table of GOLDEN.md §3 (so the replay above exercises what the
+// The command columns are exactly the table of docs/golden.md §3 (so the replay above exercises what the
 // file says it does, and the convergence test's generated commands are the same sequence).
 TEST(GoldenTrajectory, CommandColumnsFollowTheDocumentedSequence) {
   const std::filesystem::path path = test::SharedPath(kGoldenFile);

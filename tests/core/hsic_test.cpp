@@ -1,4 +1,4 @@
-// HSIC-PID rule base (paper Eqs. 16–18, DCLIPID.md §3.3): every characteristic state λ1..λ7 is reached
+// HSIC-PID rule base (paper Eqs. 16–18, docs/controllers.md §3.3): every characteristic state λ1..λ7 is reached
 // by a crafted error sequence, maps to the mode of the chosen preset, and the output changes by
 // exactly that mode's increment.
 #include "core/hsic.hpp"

@@ -1,4 +1,4 @@
-// The open-loop command sequence of GOLDEN.md §3, generated in code: Δ_k added to the hover speed
+// The open-loop command sequence of docs/golden.md §3, generated in code: Δ_k added to the hover speed
 // at millisecond k. All segment boundaries are multiples of 4 ms.
 #pragma once
 

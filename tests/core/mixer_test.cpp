@@ -1,4 +1,4 @@
-// The mixer derived from rotor geometry (DCLIPID.md §1.4): the paper's matrix for the square X, exact
+// The mixer derived from rotor geometry (docs/model.md §1.4): the paper's matrix for the square X, exact
 // inversion for any invertible layout, the physics τ = Σ r_i × f_i + reaction torques, clamping, and
 // rejection of a degenerate layout.
 #include <cmath>
@@ -86,7 +86,7 @@ TEST(Mixer, StretchedXRoundTripsAndMatchesPhysics) {
   ExpectRoundTrips(a);
 }
 
-// The square X's inverse in closed form (DCLIPID.md §1.4): the rows are orthogonal, so
+// The square X's inverse in closed form (docs/model.md §1.4): the rows are orthogonal, so
 // Ω_i² = F/(4c_T) + s_φ,i τ_φ/(4Lc_T) + s_θ,i τ_θ/(4Lc_T) + s_ψ,i τ_ψ/(4c_Q).
 TEST(Mixer, SquareXInverseIsTheClosedForm) {
   const Airframe a = test::PaperAirframe();

@@ -1,4 +1,4 @@
-// The motor model (DCLIPID.md §1.3, paper Eq. 2 corrected): Ω(s) = e^(−τs)/(T_m s + 1)·Ω_cmd(s). A
+// The motor model (docs/model.md §1.3, paper Eq. 2 corrected): Ω(s) = e^(−τs)/(T_m s + 1)·Ω_cmd(s). A
 // command step from Ω0 to Ω1 at t = 0 must give Ω = Ω0 up to t = τ and
 //   Ω(t) = Ω1 + (Ω0 − Ω1)·exp(−(t − τ)/T_m)   after it,
 // with T_m the fall time constant when the speed decreases.
@@ -44,7 +44,7 @@ double WorstRatio(const Airframe& airframe, double w0, double w1, double tau_tru
   return worst;
 }
 
-// The error classical RK4 (DCLIPID.md §1.6) makes on this linear equation: it multiplies the deviation
+// The error classical RK4 (docs/model.md §1.6) makes on this linear equation: it multiplies the deviation
 // by R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 per step, z = −h/T_m = −0.05, instead of e^z; |R − e^z| ≈
 // |z|⁵/120 = 2.6e-9, so after n steps the error is ≈ n·2.6e-9·e^(−0.05 n)·|ΔΩ|, at most 1.9e-8·|ΔΩ|
 // (n = 20). Allow 3e-8·|ΔΩ| plus round-off. (A plant that solves the lag exactly, as core/plant.cpp

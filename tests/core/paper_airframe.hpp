@@ -1,4 +1,4 @@
-// The paper's airframe (DCLIPID.md §1.2, the same numbers as GOLDEN.md §2), built in code so that the
+// The paper's airframe (docs/model.md §1.2, the same numbers as docs/golden.md §2), built in code so that the
 // tests do not depend on a config file. Also used by bench/.
 #pragma once
 
@@ -27,7 +27,7 @@ inline Airframe PaperAirframe(double time_constant_s = 0.0, double delay_s = 0.0
   return a;
 }
 
-/// The golden trajectory's airframe (GOLDEN.md §2): the paper airframe with T_m 0.02 s, τ 0.004 s.
+/// The golden trajectory's airframe (docs/golden.md §2): the paper airframe with T_m 0.02 s, τ 0.004 s.
 inline Airframe GoldenAirframe() { return PaperAirframe(0.02, 0.004); }
 
 }  // namespace quadtune::test

@@ -1,4 +1,4 @@
-// The rigid-body plant against analytic solutions (DCLIPID.md §1.5–§1.6): hover equilibrium, free
+// The rigid-body plant against analytic solutions (docs/model.md §1.5–§1.6): hover equilibrium, free
 // fall, torque-free rotation (with and without spinning rotors), the sign facts of §1.1 in motion,
 // and the convergence order of the RK4 integrator.
 #include <cmath>
@@ -178,9 +178,9 @@ TEST(PlantTorqueFree, GyroscopicTermConservesTotalMomentum) {
   EXPECT_GT((body_only(plant.state()) - h0).norm() / h0.norm(), 1e-3);
 }
 
-// ---- sign facts in motion (DCLIPID.md §1.1, GOLDEN.md §6.3 auxiliary runs) -------------------------
+// ---- sign facts in motion (docs/model.md §1.1, docs/golden.md §6.3 auxiliary runs) -------------------------
 
-// From hover, 0.3 s of a torque pattern (GOLDEN.md §3 magnitudes, T_m 0.02, τ 0.004): a +τ_θ pattern
+// From hover, 0.3 s of a torque pattern (docs/golden.md §3 magnitudes, T_m 0.02, τ 0.004): a +τ_θ pattern
 // gives θ > 0 and the vehicle accelerates to +x; +τ_φ gives φ > 0 and motion to −y; +τ_ψ gives ψ > 0.
 // Only signs and monotonicity are checked here; the magnitudes are the golden test's business.
 TEST(PlantSigns, TorquePatternsTurnAndAccelerateTheRightWay) {

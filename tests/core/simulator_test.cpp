@@ -1,4 +1,4 @@
-// Closed-loop determinism (ARCHITECTURE.md "Determinism and speed"): the same controller, airframe
+// Closed-loop determinism (docs/architecture.md "Determinism and speed"): the same controller, airframe
 // and setpoint give bit-identical state sequences, run after run and after Reset().
 #include <cstring>
 #include <vector>

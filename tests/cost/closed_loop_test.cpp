@@ -63,7 +63,7 @@ TEST_P(ClosedLoopTest, TracksTheSineWithTheRightAmplitude) {
     EXPECT_NEAR(max_excursion[i], 0.1, 0.03) << "axis " << i;  // follows, neither flat nor amplified
     EXPECT_GT(m.delay_s, 0.0);
     EXPECT_LT(m.delay_s, 1.6);
-    // For a lagging follower the max error is close to 2A·sin(ωτ/2) (DCLIPID.md §4.1).
+    // For a lagging follower the max error is close to 2A·sin(ωτ/2) (docs/experiments.md §4.1).
     EXPECT_NEAR(m.max_error_m, 2 * 0.1 * std::sin(m.delay_s / 2), 0.02) << "axis " << i;
   }
 }

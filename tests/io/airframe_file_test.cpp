@@ -1,5 +1,5 @@
 // Airframe YAML: every bad input gives one line "FILE:LINE: KEY: expected …, found …"; the bundled
-// airframes load, round-trip through Save exactly, and paper_table1 is DCLIPID.md §1.2.
+// airframes load, round-trip through Save exactly, and paper_table1 is docs/model.md §1.2.
 #include "io/airframe_file.hpp"
 
 #include <gtest/gtest.h>

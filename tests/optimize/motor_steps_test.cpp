@@ -1,4 +1,4 @@
-// The model the residuals simulate (cost/motor_residuals.hpp) against the analytic step response and
+// The model the residuals simulate (optimize/motor_residuals.hpp) against the analytic step response and
 // its linear-in-levels form, the robust loss, and step detection with its quality flags.
 #include "optimize/motor_steps.hpp"
 

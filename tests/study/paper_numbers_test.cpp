@@ -1,4 +1,4 @@
-// The paper's reported numbers as data (app/paper_numbers): exactly the table of DCLIPID.md §4.3, checked
+// The paper's reported numbers as data (study/paper_numbers): exactly the table of docs/experiments.md §4.3, checked
 // against a list written out here and, when the shared design folder is present, against the document
 // itself (every number of its table, no more, no less).
 #include <cmath>
@@ -26,7 +26,7 @@ struct Expected {
 
 const double kDiverged = NAN;
 
-// DCLIPID.md §4.3, row by row.
+// docs/experiments.md §4.3, row by row.
 const std::vector<Expected> kTable = {
     {"step", "rise_time_s", "x", "dclipid", 0.75, 0.75}, {"step", "rise_time_s", "x", "cascade", 0.95, 0.95},
     {"step", "rise_time_s", "y", "dclipid", 0.70, 0.70}, {"step", "rise_time_s", "y", "cascade", 1.5, 1.5},
@@ -226,7 +226,7 @@ TEST(ComparePaperNumbers, MatchEveryNumberOfDclipidMdSection4_3) {
     }
   }
   EXPECT_EQ(checked, static_cast<int>(PaperNumbers().size()));
-  EXPECT_EQ(seen.size(), PaperNumbers().size()) << "entries of app/paper_numbers that the document does not have";
+  EXPECT_EQ(seen.size(), PaperNumbers().size()) << "entries of study/paper_numbers that the document does not have";
 }
 
 }  // namespace

@@ -3,8 +3,6 @@
 // in memory by repeating the real log's data messages after its header, read from an istringstream.
 // The shared folder is found beside the checkout (from this file's path) or through the environment
 // variable QUADTUNE_SHARED_DIR; without it the benchmarks report an error.
-// By hand: g++ -std=c++20 -O2 -I. bench/dataflash_bench_snippet.cpp io/logs/dataflash.cpp
-//          io/logs/flight_log.cpp -lbenchmark -lpthread -o /tmp/dataflash_bench
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -138,4 +136,3 @@ BENCHMARK(BM_DataflashReadTopic_IMU_synthetic_64MiB)->Unit(benchmark::kMilliseco
 }  // namespace
 }  // namespace quadtune::logs
 
-BENCHMARK_MAIN();
