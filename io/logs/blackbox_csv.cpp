@@ -1,0 +1,913 @@
+// Reading blackbox CSV (see blackbox_csv.hpp for the formats and the sources they come from). The file is
+// read in 1 MiB blocks and split into lines in place; cells are parsed with a digit loop for plain
+// integers (blackbox_decode prints integers almost everywhere) and std::from_chars otherwise.
+#include "io/logs/blackbox_csv.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <utility>
+
+namespace quadtune::logs {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::size_t kBlockBytes = std::size_t{1} << 20;
+constexpr std::size_t kMaxPreambleLines = 4096;
+/// An interval this many times the median one is a dropout.
+constexpr double kDropoutIntervalFactor = 5.0;
+
+// ---------------------------------------------------------------------------------------------- errors
+
+/// A cell or line as it appears in a message: quoted, at most 40 characters.
+std::string Quoted(std::string_view text) {
+  constexpr std::size_t kMaxShown = 40;
+  std::string out = "\"";
+  out.append(text.substr(0, kMaxShown));
+  if (text.size() > kMaxShown) out += "...";
+  out += '"';
+  return out;
+}
+
+std::string NumberText(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+[[noreturn]] void Fail(std::string_view file_name, std::int64_t line, std::string_view expected,
+                       std::string_view found) {
+  std::string message(file_name);
+  message += ':' + std::to_string(line) + ": expected ";
+  message.append(expected);
+  message += ", found ";
+  message.append(found);
+  throw LogFormatError(message);
+}
+
+// ----------------------------------------------------------------------------------------------- lines
+
+struct Line {
+  std::string_view text;          ///< without the line end (LF or CRLF) and, on line 1, without a BOM
+  std::int64_t number = 0;        ///< 1-based
+  std::uint64_t offset = 0;       ///< byte offset of the line's first byte in the file
+  bool ended_by_newline = true;   ///< false for a last line the file cuts off before its LF
+};
+
+/// Lines of a stream read in large blocks; a line's text stays valid until the next call of Next().
+class LineReader {
+ public:
+  LineReader(std::istream& in, std::string_view file_name, std::size_t max_line_bytes)
+      : in_(in), file_name_(file_name), max_line_bytes_(max_line_bytes) {}
+
+  bool Next(Line& line) {
+    for (;;) {
+      const char* start = buffer_.data() + begin_;
+      const std::size_t available = end_ - begin_;
+      const void* newline = available == 0 ? nullptr : std::memchr(start, '\n', available);
+      if (newline != nullptr) {
+        const auto length = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
+        Emit(line, std::string_view(start, length), true);
+        begin_ += length + 1;
+        offset_ += length + 1;
+        return true;
+      }
+      if (available > max_line_bytes_) {
+        Fail(file_name_, line_number_ + 1, "a line of at most " + std::to_string(max_line_bytes_) + " bytes",
+             "a longer one");
+      }
+      if (at_end_) {
+        if (available == 0) return false;
+        Emit(line, std::string_view(start, available), false);
+        begin_ = end_;
+        offset_ += available;
+        return true;
+      }
+      Refill();
+    }
+  }
+
+ private:
+  void Emit(Line& line, std::string_view text, bool ended_by_newline) {
+    if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+    if (line_number_ == 0 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+    line.text = text;
+    line.number = ++line_number_;
+    line.offset = offset_;
+    line.ended_by_newline = ended_by_newline;
+  }
+
+  /// Moves the unread tail to the front and appends one block from the stream.
+  void Refill() {
+    if (begin_ > 0) {
+      std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    if (buffer_.size() < end_ + kBlockBytes) buffer_.resize(end_ + kBlockBytes);
+    in_.read(buffer_.data() + end_, static_cast<std::streamsize>(kBlockBytes));
+    const auto got = static_cast<std::size_t>(in_.gcount());
+    end_ += got;
+    if (got < kBlockBytes) at_end_ = true;
+  }
+
+  std::istream& in_;
+  std::string_view file_name_;
+  std::size_t max_line_bytes_;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+  bool at_end_ = false;
+  std::int64_t line_number_ = 0;
+  std::uint64_t offset_ = 0;
+};
+
+// ----------------------------------------------------------------------------------------------- cells
+
+bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view Trim(std::string_view text) {
+  while (!text.empty() && IsBlank(text.front())) text.remove_prefix(1);
+  while (!text.empty() && IsBlank(text.back())) text.remove_suffix(1);
+  return text;
+}
+
+struct CellSplit {
+  std::size_t cells = 0;
+  bool bad_quote = false;  ///< a quote left open, or text after a closing quote
+};
+
+/// Calls on_cell(index, text, quoted) for each comma-separated cell of `line` (RFC 4180 quoting: a
+/// quoted cell's text is between its quotes, "" inside still doubled). Blanks around cells are dropped
+/// (blackbox_decode separates with ", " and pads with "%3d"); a trailing comma gives a last empty cell.
+template <class OnCell>
+CellSplit ForEachCell(std::string_view line, OnCell&& on_cell) {
+  CellSplit split;
+  const std::size_t n = line.size();
+  std::size_t pos = 0;
+  for (;;) {
+    while (pos < n && IsBlank(line[pos])) ++pos;
+    std::string_view cell;
+    bool quoted = false;
+    if (pos < n && line[pos] == '"') {
+      quoted = true;
+      std::size_t close = pos + 1;
+      for (;;) {
+        close = line.find('"', close);
+        if (close == std::string_view::npos || close + 1 >= n || line[close + 1] != '"') break;
+        close += 2;
+      }
+      if (close == std::string_view::npos) {
+        split.bad_quote = true;
+        close = n;
+      }
+      cell = line.substr(pos + 1, close - pos - 1);
+      pos = std::min(close + 1, n);
+      while (pos < n && IsBlank(line[pos])) ++pos;
+      if (pos < n && line[pos] != ',') {
+        split.bad_quote = true;
+        pos = std::min(line.find(',', pos), n);
+      }
+    } else {
+      const std::size_t comma = std::min(line.find(',', pos), n);
+      cell = Trim(line.substr(pos, comma - pos));
+      pos = comma;
+    }
+    on_cell(split.cells, cell, quoted);
+    ++split.cells;
+    if (pos >= n) break;
+    ++pos;  // past the comma
+  }
+  return split;
+}
+
+/// The cells of a header-like line, unquoted ("" → ").
+std::vector<std::string> SplitHeaderCells(std::string_view line, bool* bad_quote = nullptr) {
+  std::vector<std::string> cells;
+  const CellSplit split = ForEachCell(line, [&](std::size_t, std::string_view cell, bool quoted) {
+    std::string text;
+    for (std::size_t i = 0; i < cell.size(); ++i) {
+      text += cell[i];
+      if (quoted && cell[i] == '"' && i + 1 < cell.size() && cell[i + 1] == '"') ++i;
+    }
+    cells.push_back(std::string(Trim(text)));
+  });
+  if (bad_quote != nullptr) *bad_quote = split.bad_quote;
+  return cells;
+}
+
+/// A numeric cell: empty → NaN; plain integers of up to 15 digits by a digit loop (exact); anything
+/// else through std::from_chars (decimals, exponents, nan, inf), which must consume the whole cell.
+bool ParseNumber(std::string_view cell, double& out) {
+  if (cell.empty()) {
+    out = kNaN;
+    return true;
+  }
+  const char* p = cell.data();
+  const char* const end = p + cell.size();
+  const bool negative = *p == '-';
+  const char* digits = (*p == '-' || *p == '+') ? p + 1 : p;
+  if (digits < end && end - digits <= 15) {
+    std::uint64_t value = 0;
+    const char* q = digits;
+    while (q < end && static_cast<unsigned>(*q - '0') <= 9u) value = value * 10 + static_cast<unsigned>(*q++ - '0');
+    if (q == end) {
+      out = negative ? -static_cast<double>(value) : static_cast<double>(value);
+      return true;
+    }
+  }
+  if (*p == '+') ++p;
+  const auto result = std::from_chars(p, end, out);
+  return result.ec == std::errc() && result.ptr == end;
+}
+
+// ------------------------------------------------------------------------------------------- the header
+
+/// `name (unit)` → {name, unit}; a name without one is returned whole with an empty unit.
+std::pair<std::string, std::string> SplitNameAndUnit(const std::string& cell) {
+  if (cell.size() < 4 || cell.back() != ')') return {cell, ""};
+  const std::size_t open = cell.rfind(" (");
+  if (open == std::string::npos) return {cell, ""};
+  return {std::string(Trim(std::string_view(cell).substr(0, open))), cell.substr(open + 2, cell.size() - open - 3)};
+}
+
+bool EndsWith(std::string_view text, std::string_view suffix) {
+  return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
+}
+
+/// The unit a column's name gives by its suffix (`gyro_x_rad_s`), longest suffixes first.
+std::string UnitFromNameSuffix(std::string_view name) {
+  static const std::pair<std::string_view, std::string_view> kSuffixUnits[] = {
+      {"_rad_s", "rad/s"}, {"_deg_s", "deg/s"}, {"_m_s2", "m/s^2"}, {"_m_s", "m/s"}, {"_dshot", "dshot"},
+      {"_rpm", "rpm"},     {"_hz", "Hz"},       {"_us", "us"},      {"_ms", "ms"},   {"_s", "s"}};
+  for (const auto& [suffix, unit] : kSuffixUnits) {
+    if (name.size() > suffix.size() && EndsWith(name, suffix)) return std::string(unit);
+  }
+  return "";
+}
+
+/// n of `prefix[n]` (`motor[3]`), if `name` has that form.
+std::optional<int> BracketIndex(std::string_view name, std::string_view prefix) {
+  if (name.size() < prefix.size() + 3 || name.substr(0, prefix.size()) != prefix) return std::nullopt;
+  std::string_view rest = name.substr(prefix.size());
+  if (rest.front() != '[' || rest.back() != ']') return std::nullopt;
+  rest = rest.substr(1, rest.size() - 2);
+  int index = 0;
+  const auto result = std::from_chars(rest.data(), rest.data() + rest.size(), index);
+  if (result.ec != std::errc() || result.ptr != rest.data() + rest.size() || index < 0) return std::nullopt;
+  return index;
+}
+
+/// N of `prefixN` + `suffix` (`motor0_dshot`, `omega2_rad_s`), if `name` has that form.
+std::optional<int> NumberedIndex(std::string_view name, std::string_view prefix, std::string_view suffix) {
+  if (name.size() <= prefix.size() + suffix.size() || name.substr(0, prefix.size()) != prefix ||
+      !EndsWith(name, suffix)) {
+    return std::nullopt;
+  }
+  const std::string_view digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  int index = 0;
+  const auto result = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+  if (result.ec != std::errc() || result.ptr != digits.data() + digits.size() || index < 0) return std::nullopt;
+  return index;
+}
+
+/// The motor index of a command column: motor[i], motorN, motorN_dshot, motorN_us, motorN_pwm.
+std::optional<int> MotorCommandIndex(std::string_view name) {
+  if (auto i = BracketIndex(name, "motor")) return i;
+  for (std::string_view suffix : {"_dshot", "_us", "_pwm", ""}) {
+    if (auto i = NumberedIndex(name, "motor", suffix)) return i;
+  }
+  return std::nullopt;
+}
+
+/// How one time column turns into seconds.
+struct TimeColumnKind {
+  int priority = 0;  ///< higher wins; 0 = not a time column
+  double seconds_per_unit = 1.0;
+};
+
+TimeColumnKind TimeColumnOf(std::string_view name, std::string_view unit) {
+  if (name == "time") {
+    if (unit == "us" || unit.empty()) return {3, 1e-6};  // no unit: Blackbox Explorer's raw time, in µs
+    if (unit == "ms") return {3, 1e-3};
+    if (unit == "s") return {3, 1.0};
+    return {};
+  }
+  if (name == "time_us") return {2, 1e-6};
+  if (name == "time_s") return {1, 1.0};
+  return {};
+}
+
+struct Header {
+  std::vector<std::string> fields, units, cells_as_written;
+  std::vector<char> text_column;  ///< a `(flags)` column: text cells read as NaN, not refused
+  std::size_t cells_allowed = 0;  ///< fields, plus one for an empty trailing header column
+  std::size_t time_column = 0;
+  double seconds_per_time_unit = 1.0;
+  std::int64_t line_number = 0;
+  std::map<std::string, std::string> preamble;
+  std::vector<std::string> warnings;
+};
+
+bool HasTimeColumn(const std::vector<std::string>& cells) {
+  return std::any_of(cells.begin(), cells.end(), [](const std::string& cell) {
+    const auto [name, unit] = SplitNameAndUnit(cell);
+    return TimeColumnOf(name, unit).priority > 0;
+  });
+}
+
+/// `H name:value` (a raw blackbox header line) or `"name","value"` (Blackbox Explorer's CSV export) in
+/// front of the field names; false for anything else.
+bool ReadPreambleLine(std::string_view text, const std::vector<std::string>& cells,
+                      std::map<std::string, std::string>& preamble) {
+  if (text.substr(0, 2) == "H ") {
+    const std::size_t colon = text.find(':');
+    if (colon == std::string_view::npos) return false;
+    preamble[std::string(Trim(text.substr(2, colon - 2)))] = std::string(Trim(text.substr(colon + 1)));
+    return true;
+  }
+  if (cells.size() == 2 && !cells[0].empty()) {
+    preamble[cells[0]] = cells[1];
+    return true;
+  }
+  return false;
+}
+
+bool IsCommentLine(std::string_view text) {
+  text = Trim(text);
+  return !text.empty() && text.front() == '#';
+}
+
+/// Builds the column model from the header cells (units cut off the names, the time column chosen).
+Header HeaderFromCells(std::vector<std::string> cells, std::int64_t line_number, std::string_view file_name,
+                       const ReadLimits& limits) {
+  Header header;
+  header.line_number = line_number;
+  header.cells_allowed = cells.size();
+  if (cells.size() > 1 && cells.back().empty()) cells.pop_back();  // "a,b,c," : a trailing empty column
+  if (cells.size() > limits.max_fields_per_topic) {
+    Fail(file_name, line_number, "at most " + std::to_string(limits.max_fields_per_topic) + " columns",
+         std::to_string(cells.size()));
+  }
+  int best_time_priority = 0;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    auto [name, unit] = SplitNameAndUnit(cells[i]);
+    if (name.empty()) {
+      name = "column" + std::to_string(i + 1);
+      header.warnings.push_back(std::string(file_name) + ":" + std::to_string(line_number) + ": column " +
+                                std::to_string(i + 1) + " has no name; called it " + name);
+    }
+    if (!seen.insert(name).second) {
+      header.warnings.push_back(std::string(file_name) + ":" + std::to_string(line_number) + ": column name " +
+                                Quoted(name) + " appears more than once; Column() finds the first");
+    }
+    const TimeColumnKind time_kind = TimeColumnOf(name, unit);
+    if (time_kind.priority > best_time_priority) {
+      best_time_priority = time_kind.priority;
+      header.time_column = i;
+      header.seconds_per_time_unit = time_kind.seconds_per_unit;
+    }
+    if (unit.empty()) unit = UnitFromNameSuffix(name);
+    if (unit.empty() && BracketIndex(name, "eRPM")) unit = "eRPM/100";  // Betaflight blackbox.c, see header
+    if (unit.empty() && name == "time") unit = "us";
+    header.text_column.push_back(static_cast<char>(unit == "flags"));
+    header.fields.push_back(std::move(name));
+    header.units.push_back(std::move(unit));
+    header.cells_as_written.push_back(std::move(cells[i]));
+  }
+  if (best_time_priority == 0) {
+    Fail(file_name, line_number, "a time column (time (us), time, time_us or time_s) in the header",
+         "none");
+  }
+  return header;
+}
+
+// ------------------------------------------------------------------------------------------- the parser
+
+/// The header, then one row at a time: the cells as doubles and the row's time in the time column's unit.
+class BlackboxCsvParser {
+ public:
+  BlackboxCsvParser(std::istream& in, std::string_view file_name)
+      : file_name_(file_name), lines_(in, file_name, ReadLimits{}.max_message_bytes) {
+    ReadHeader();
+  }
+
+  const Header& header() const { return header_; }
+
+  /// Fills `values` (resized to the fields) with the next row; false after the last one.
+  bool NextRow(std::vector<double>& values, double& time_raw) {
+    Line line;
+    while (lines_.Next(line)) {
+      if (Trim(line.text).empty()) continue;
+      if (IsCommentLine(line.text)) {
+        ++comment_lines_;
+        continue;
+      }
+      values.resize(header_.fields.size());
+      const std::size_t cells = ParseRow(line, values);
+      if (cells < header_.fields.size()) {
+        if (!line.ended_by_newline) {  // the file stops inside its last row
+          truncated_at_byte_ = line.offset;
+          truncated_line_ = line.number;
+          truncated_cells_ = cells;
+          return false;
+        }
+        std::fill(values.begin() + static_cast<std::ptrdiff_t>(cells), values.end(), kNaN);
+        if (short_rows_++ == 0) first_short_row_line_ = line.number;
+      }
+      time_raw = values[header_.time_column];
+      CheckTime(line.number, time_raw);
+      return true;
+    }
+    return false;
+  }
+
+  /// The reader's warnings: header oddities, short rows, a cut last row.
+  std::vector<std::string> Warnings() const {
+    std::vector<std::string> warnings = header_.warnings;
+    const std::string where = std::string(file_name_) + ":";
+    if (short_rows_ > 0) {
+      warnings.push_back(where + std::to_string(first_short_row_line_) + ": " + std::to_string(short_rows_) +
+                         " row(s) have fewer cells than the header; the missing cells read as NaN");
+    }
+    if (truncated_at_byte_) {
+      warnings.push_back(where + std::to_string(truncated_line_) + ": the file stops inside its last row (" +
+                         std::to_string(truncated_cells_) + " of " + std::to_string(header_.fields.size()) +
+                         " cells, no line end) at byte " + std::to_string(*truncated_at_byte_) +
+                         "; read the rows before it");
+    }
+    return warnings;
+  }
+
+  std::optional<std::uint64_t> truncated_at_byte() const { return truncated_at_byte_; }
+  std::int64_t comment_lines() const { return comment_lines_; }
+
+ private:
+  void ReadHeader() {
+    Line line;
+    std::size_t preamble_lines = 0;
+    while (lines_.Next(line)) {
+      if (Trim(line.text).empty()) continue;
+      if (IsCommentLine(line.text)) {
+        ++comment_lines_;
+        continue;
+      }
+      bool bad_quote = false;
+      std::vector<std::string> cells = SplitHeaderCells(line.text, &bad_quote);
+      if (bad_quote) Fail(file_name_, line.number, "a header of comma-separated names", Quoted(line.text));
+      if (HasTimeColumn(cells)) {
+        header_ = HeaderFromCells(std::move(cells), line.number, file_name_, ReadLimits{});
+        header_.preamble = std::move(preamble_);
+        return;
+      }
+      if (++preamble_lines > kMaxPreambleLines || !ReadPreambleLine(line.text, cells, preamble_)) {
+        Fail(file_name_, line.number, "a header line of field names with time (us), time, time_us or time_s",
+             Quoted(line.text));
+      }
+    }
+    Fail(file_name_, line.number + 1, "a header line of field names", "the end of the file");
+  }
+
+  /// Parses the cells of one data row into `values`; returns how many cells the row has.
+  std::size_t ParseRow(const Line& line, std::vector<double>& values) {
+    const std::size_t fields = header_.fields.size();
+    const CellSplit split = ForEachCell(line.text, [&](std::size_t i, std::string_view cell, bool) {
+      if (i >= fields) {
+        if (i < header_.cells_allowed && !cell.empty()) {
+          Fail(file_name_, line.number, "an empty cell under the header's empty last column", Quoted(cell));
+        }
+        return;
+      }
+      if (!ParseNumber(cell, values[i])) {
+        if (!header_.text_column[i]) {
+          Fail(file_name_, line.number, "a number in column " + Quoted(header_.cells_as_written[i]), Quoted(cell));
+        }
+        values[i] = kNaN;
+      }
+    });
+    if (split.bad_quote) Fail(file_name_, line.number, "cells with balanced quotes", Quoted(line.text));
+    if (split.cells > header_.cells_allowed) {
+      Fail(file_name_, line.number,
+           "at most " + std::to_string(header_.cells_allowed) + " cells (as in the header on line " +
+               std::to_string(header_.line_number) + ")",
+           std::to_string(split.cells) + " cells");
+    }
+    return std::min(split.cells, fields);
+  }
+
+  void CheckTime(std::int64_t line_number, double time_raw) {
+    const std::string& column = header_.cells_as_written[header_.time_column];
+    if (!std::isfinite(time_raw)) {
+      Fail(file_name_, line_number, "a time in column " + Quoted(column),
+           std::isnan(time_raw) ? std::string("an empty cell") : NumberText(time_raw));
+    }
+    if (have_previous_time_ && time_raw < previous_time_raw_) {
+      Fail(file_name_, line_number,
+           Quoted(column) + " >= " + NumberText(previous_time_raw_) + " (as on line " +
+               std::to_string(previous_time_line_) + "; time does not go back)",
+           NumberText(time_raw));
+    }
+    have_previous_time_ = true;
+    previous_time_raw_ = time_raw;
+    previous_time_line_ = line_number;
+  }
+
+  std::string_view file_name_;
+  LineReader lines_;
+  Header header_;
+  std::map<std::string, std::string> preamble_;
+  std::int64_t comment_lines_ = 0;
+  std::int64_t short_rows_ = 0, first_short_row_line_ = 0;
+  bool have_previous_time_ = false;
+  double previous_time_raw_ = 0.0;
+  std::int64_t previous_time_line_ = 0;
+  std::optional<std::uint64_t> truncated_at_byte_;
+  std::int64_t truncated_line_ = 0;
+  std::size_t truncated_cells_ = 0;
+};
+
+// ------------------------------------------------------------------------------ DShot or PWM commands
+
+struct CommandUnitChoice {
+  std::string unit;    ///< "dshot", "pwm_us" or "" (unknown)
+  std::string reason;  ///< one line
+  bool certain = false;  ///< false when the values fit both, or neither
+};
+
+struct ValueRange {
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  bool Empty() const { return min > max; }
+  void Add(double v) {
+    if (std::isnan(v)) return;
+    min = std::min(min, v);
+    max = std::max(max, v);
+  }
+};
+
+/// DShot throttle is 48..2047 (0 = stop, 1..47 commands) with idle typically 48 + 3..8 % of 1999, i.e.
+/// ~110..210; PWM is a pulse of ~1000..2000 µs. Values below 950 or above 2000 can only be DShot.
+CommandUnitChoice CommandUnitFromValues(const ValueRange& range) {
+  if (range.Empty()) return {"", "the motor columns hold no values", false};
+  const std::string span = NumberText(range.min) + ".." + NumberText(range.max);
+  if (range.min < 0.0 || range.max > 2047.0) {
+    return {"", "motor values " + span + " fit neither DShot (0..2047) nor PWM (~1000..2000 us)", false};
+  }
+  if (range.min < 950.0) {
+    return {"dshot", "motor values " + span + " go below PWM's ~1000 us floor and stay within DShot's 0..2047",
+            true};
+  }
+  if (range.max > 2000.0) {
+    return {"dshot", "motor values " + span + " go above PWM's 2000 us and stay within DShot's 0..2047", true};
+  }
+  return {"pwm_us",
+          "motor values " + span + " lie within PWM's ~1000..2000 us (DShot at high throttle only would too)",
+          false};
+}
+
+/// From the raw log's header lines when the CSV carries them: a protocol name, or motorOutput low,high
+/// (Betaflight blackbox.c blackboxWriteSysinfo: getMotorOutputLow/High, 48+idle..2047 for DShot,
+/// minthrottle..maxthrottle for PWM). Numeric protocol indices are not interpreted (they differ between
+/// firmware versions).
+std::optional<CommandUnitChoice> CommandUnitFromPreamble(const std::map<std::string, std::string>& preamble) {
+  for (const char* key : {"motor_pwm_protocol", "fast_pwm_protocol", "motorProtocol"}) {
+    const auto it = preamble.find(key);
+    if (it == preamble.end()) continue;
+    std::string value = it->second;
+    std::transform(value.begin(), value.end(), value.begin(), [](unsigned char c) { return std::toupper(c); });
+    if (value.find("DSHOT") != std::string::npos || value.find("PROSHOT") != std::string::npos) {
+      return CommandUnitChoice{"dshot", std::string("header line ") + key + " is " + it->second, true};
+    }
+    if (value.find("PWM") != std::string::npos || value.find("SHOT") != std::string::npos) {
+      return CommandUnitChoice{"pwm_us", std::string("header line ") + key + " is " + it->second, true};
+    }
+  }
+  const auto it = preamble.find("motorOutput");
+  if (it != preamble.end()) {
+    double low = 0.0, high = 0.0;
+    const std::string& text = it->second;
+    const std::size_t comma = text.find(',');
+    if (comma != std::string::npos && ParseNumber(Trim(std::string_view(text).substr(0, comma)), low) &&
+        ParseNumber(Trim(std::string_view(text).substr(comma + 1)), high) && std::isfinite(low) &&
+        std::isfinite(high)) {
+      const bool dshot = low < 950.0 || high > 2000.0;
+      return CommandUnitChoice{dshot ? "dshot" : "pwm_us",
+                               "header line motorOutput is " + text +
+                                   (dshot ? " (DShot's 48+idle..2047)" : " (PWM's minthrottle..maxthrottle us)"),
+                               true};
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<std::size_t> MotorCommandColumns(const std::vector<std::string>& fields) {
+  std::vector<std::size_t> columns;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (MotorCommandIndex(fields[i])) columns.push_back(i);
+  }
+  return columns;
+}
+
+/// The command unit of the motor columns: by a `_dshot` name, the header preamble, or the values.
+CommandUnitChoice ChooseCommandUnit(const Header& header, const std::vector<std::size_t>& motor_columns,
+                                    const ValueRange& motor_values) {
+  if (std::all_of(motor_columns.begin(), motor_columns.end(),
+                  [&](std::size_t c) { return header.units[c] == "dshot"; })) {
+    return {"dshot", "the motor column names end in _dshot", true};
+  }
+  if (auto choice = CommandUnitFromPreamble(header.preamble)) return *choice;
+  return CommandUnitFromValues(motor_values);
+}
+
+/// Writes the chosen unit into the motor columns that have none ("dshot" or "us").
+void ApplyCommandUnit(const CommandUnitChoice& choice, const std::vector<std::size_t>& motor_columns,
+                      std::vector<std::string>& units) {
+  if (choice.unit.empty()) return;
+  for (std::size_t c : motor_columns) {
+    if (units[c].empty()) units[c] = choice.unit == "dshot" ? "dshot" : "us";
+  }
+}
+
+void RecordCommandUnit(const CommandUnitChoice& choice, std::string_view file_name, LogSummary& summary) {
+  summary.info["motor_command_unit"] = choice.unit.empty() ? "unknown" : choice.unit;
+  summary.info["motor_command_unit_reason"] = choice.reason;
+  if (!choice.certain) {
+    summary.warnings.push_back(std::string(file_name) + ": motor command unit " +
+                               (choice.unit.empty() ? std::string("unknown") : choice.unit) + ": " + choice.reason);
+  }
+}
+
+// ------------------------------------------------------------------------------------ timing and dropouts
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return kNaN;
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+std::string ShortNumber(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+/// The median interval (computed in the column's own unit, so 1983 us stays 0.001983 s), the rate, and
+/// intervals longer than kDropoutIntervalFactor medians.
+void RecordTiming(const std::vector<double>& times_raw, double seconds_per_unit, LogSummary& summary) {
+  if (times_raw.size() < 2) return;
+  std::vector<double> intervals(times_raw.size() - 1);
+  for (std::size_t i = 1; i < times_raw.size(); ++i) intervals[i - 1] = times_raw[i] - times_raw[i - 1];
+  const double median = Median(intervals);
+  summary.info["sample_interval_median_s"] = ShortNumber(median * seconds_per_unit);
+  if (median > 0.0) summary.info["sample_rate_hz"] = ShortNumber(1.0 / (median * seconds_per_unit));
+  if (median <= 0.0) return;
+  for (std::size_t i = 0; i < intervals.size(); ++i) {
+    if (intervals[i] > kDropoutIntervalFactor * median) {
+      summary.dropouts.push_back({times_raw[i] * seconds_per_unit, intervals[i] * seconds_per_unit});
+    }
+  }
+}
+
+TopicInfo TopicInfoFromHeader(const Header& header) {
+  TopicInfo info;
+  info.name = "blackbox";
+  info.fields = header.fields;
+  info.units = header.units;
+  return info;
+}
+
+// ------------------------------------------------------------------------ finding motor columns by name
+
+struct SpeedFamily {
+  std::string_view label;  ///< for the notes
+  std::string unit;        ///< BlackboxMotorColumns::speed_unit
+  std::string note;
+  std::optional<int> (*index_of)(std::string_view name);
+};
+
+const std::vector<SpeedFamily>& SpeedFamiliesByPreference() {
+  static const std::vector<SpeedFamily> families = {
+      {"omegaUnfiltered[i]", "rad_s",
+       "speed from omegaUnfiltered[i]: INDIflight's rotor speed from the eRPM telemetry in rad/s, unfiltered",
+       [](std::string_view n) { return BracketIndex(n, "omegaUnfiltered"); }},
+      {"omegaN_rad_s", "rad_s", "speed from omegaN_rad_s: rotor speed in rad/s (by the name's suffix)",
+       [](std::string_view n) { return NumberedIndex(n, "omega", "_rad_s"); }},
+      {"eRPM[i]", "erpm_div100",
+       "speed from eRPM[i]: Betaflight's bidirectional-DShot telemetry, unfiltered, logged as eRPM/100 "
+       "(blackbox.c loadMainState: erpm[i] = getDshotErpm(i); dshot.c ERPM_PER_LSB 100); rad/s = "
+       "eRPM[i]*100*2pi/60/(motor_poles/2), see BlackboxErpmFieldToRadPerSecond",
+       [](std::string_view n) { return BracketIndex(n, "eRPM"); }},
+      {"rpm", "rpm", "speed from rpm columns (rpm[i], motorN_rpm, omegaN_rpm)",
+       [](std::string_view n) -> std::optional<int> {
+         if (auto i = BracketIndex(n, "rpm")) return i;
+         if (auto i = NumberedIndex(n, "motor", "_rpm")) return i;
+         return NumberedIndex(n, "omega", "_rpm");
+       }},
+      {"omega[i]", "rad_s",
+       "speed from omega[i]: INDIflight's onboard-filtered rotor speed in rad/s (no unfiltered speed in the "
+       "log; the filter adds lag)",
+       [](std::string_view n) { return BracketIndex(n, "omega"); }},
+  };
+  return families;
+}
+
+/// Column names by motor index, sorted by index.
+std::vector<std::string> NamesByIndex(const std::map<int, std::string>& by_index) {
+  std::vector<std::string> names;
+  for (const auto& [index, name] : by_index) names.push_back(name);
+  return names;
+}
+
+std::string CommandUnitFromColumns(const TopicInfo& info, const std::map<int, std::size_t>& columns,
+                                   std::string& why) {
+  std::set<std::string> units;
+  for (const auto& [index, column] : columns) units.insert(column < info.units.size() ? info.units[column] : "");
+  if (units.size() == 1 && (*units.begin() == "dshot" || *units.begin() == "us")) {
+    const bool dshot = *units.begin() == "dshot";
+    const std::string& name = info.fields[columns.begin()->second];
+    why = EndsWith(name, "_dshot") ? "the command column names end in _dshot"
+                                   : "the reader gave the command columns the unit " + *units.begin();
+    return dshot ? "dshot" : "pwm_us";
+  }
+  if (std::all_of(columns.begin(), columns.end(),
+                  [&](const auto& c) { return EndsWith(info.fields[c.second], "_us") || EndsWith(info.fields[c.second], "_pwm"); })) {
+    why = "the command column names end in _us/_pwm";
+    return "pwm_us";
+  }
+  return "";
+}
+
+}  // namespace
+
+// ===================================================================================== public functions
+
+bool LooksLikeBlackboxCsv(std::string_view first_line) {
+  if (first_line.substr(0, 3) == "\xEF\xBB\xBF") first_line.remove_prefix(3);
+  const std::size_t line_end = first_line.find_first_of("\r\n");
+  if (line_end != std::string_view::npos) first_line = first_line.substr(0, line_end);
+  if (first_line.substr(0, 18) == "H Product:Blackbox") return true;
+  const std::vector<std::string> cells = SplitHeaderCells(first_line);
+  if (cells.size() == 2 && cells[0] == "Product" && cells[1].find("Blackbox") != std::string::npos) return true;
+  bool loop_iteration = false, blackbox_time = false, extract_time = false, motor = false;
+  for (const std::string& cell : cells) {
+    const auto [name, unit] = SplitNameAndUnit(cell);
+    loop_iteration |= name == "loopIteration";
+    blackbox_time |= name == "time" && TimeColumnOf(name, unit).priority > 0;
+    extract_time |= name == "time_s" || name == "time_us";
+    motor |= MotorCommandIndex(name).has_value();
+  }
+  return (loop_iteration && (blackbox_time || extract_time)) || ((extract_time || blackbox_time) && motor);
+}
+
+LogSummary ReadBlackboxCsvSummary(std::istream& in, std::string_view file_name) {
+  BlackboxCsvParser parser(in, file_name);
+  const Header& header = parser.header();
+  const std::vector<std::size_t> motor_columns = MotorCommandColumns(header.fields);
+  std::vector<double> row;
+  std::vector<double> times_raw;
+  ValueRange motor_values;
+  double time_raw = 0.0;
+  while (parser.NextRow(row, time_raw)) {
+    times_raw.push_back(time_raw);
+    for (std::size_t c : motor_columns) motor_values.Add(row[c]);
+  }
+
+  LogSummary summary;
+  summary.format = "blackbox-csv";
+  summary.info = header.preamble;
+  TopicInfo topic = TopicInfoFromHeader(header);
+  if (!motor_columns.empty()) {
+    const CommandUnitChoice choice = ChooseCommandUnit(header, motor_columns, motor_values);
+    ApplyCommandUnit(choice, motor_columns, topic.units);
+    RecordCommandUnit(choice, file_name, summary);
+  }
+  topic.rows = static_cast<std::int64_t>(times_raw.size());
+  if (!times_raw.empty()) {
+    topic.first_time_s = times_raw.front() * header.seconds_per_time_unit;
+    topic.last_time_s = times_raw.back() * header.seconds_per_time_unit;
+  }
+  summary.start_time_s = topic.first_time_s;
+  summary.end_time_s = topic.last_time_s;
+  summary.topics.push_back(std::move(topic));
+  summary.info["time_column"] = header.cells_as_written[header.time_column];
+  RecordTiming(times_raw, header.seconds_per_time_unit, summary);
+  if (parser.comment_lines() > 0) summary.info["comment_lines_skipped"] = std::to_string(parser.comment_lines());
+  summary.truncated_at_byte = parser.truncated_at_byte();
+  for (std::string& warning : parser.Warnings()) summary.warnings.push_back(std::move(warning));
+  return summary;
+}
+
+Topic ReadBlackboxCsvTopic(std::istream& in, std::string_view file_name) {
+  BlackboxCsvParser parser(in, file_name);
+  const Header& header = parser.header();
+  Topic topic;
+  topic.info = TopicInfoFromHeader(header);
+  topic.columns.resize(header.fields.size());
+  std::vector<double> row;
+  double time_raw = 0.0;
+  while (parser.NextRow(row, time_raw)) {
+    topic.time_s.push_back(time_raw * header.seconds_per_time_unit);
+    for (std::size_t c = 0; c < row.size(); ++c) topic.columns[c].push_back(row[c]);
+  }
+  const std::vector<std::size_t> motor_columns = MotorCommandColumns(header.fields);
+  ValueRange motor_values;
+  for (std::size_t c : motor_columns) {
+    for (double v : topic.columns[c]) motor_values.Add(v);
+  }
+  if (!motor_columns.empty()) {
+    ApplyCommandUnit(ChooseCommandUnit(header, motor_columns, motor_values), motor_columns, topic.info.units);
+  }
+  topic.info.rows = static_cast<std::int64_t>(topic.time_s.size());
+  if (!topic.time_s.empty()) {
+    topic.info.first_time_s = topic.time_s.front();
+    topic.info.last_time_s = topic.time_s.back();
+  }
+  return topic;
+}
+
+BlackboxMotorColumns FindBlackboxMotorColumns(const TopicInfo& info, const Topic* optional_for_values) {
+  BlackboxMotorColumns found;
+  std::map<int, std::size_t> command_columns;
+  for (std::size_t c = 0; c < info.fields.size(); ++c) {
+    if (auto index = MotorCommandIndex(info.fields[c])) command_columns.emplace(*index, c);
+  }
+  std::map<int, std::string> command_names;
+  for (const auto& [index, column] : command_columns) command_names.emplace(index, info.fields[column]);
+  found.command = NamesByIndex(command_names);
+  if (found.command.empty()) found.notes.push_back("no motor command columns (motor[i], motorN_dshot)");
+
+  // Speeds: the first family by preference that the log has.
+  std::vector<std::string_view> also_present;
+  for (const SpeedFamily& family : SpeedFamiliesByPreference()) {
+    std::map<int, std::string> by_index;
+    for (const std::string& field : info.fields) {
+      if (auto index = family.index_of(field)) by_index.emplace(*index, field);
+    }
+    if (by_index.empty()) continue;
+    if (found.speed.empty()) {
+      found.speed = NamesByIndex(by_index);
+      found.speed_unit = family.unit;
+      found.notes.push_back(family.note);
+      std::set<int> speed_indices, command_indices;
+      for (const auto& entry : by_index) speed_indices.insert(entry.first);
+      for (const auto& entry : command_names) command_indices.insert(entry.first);
+      if (!command_indices.empty() && speed_indices != command_indices) {
+        found.notes.push_back("the speed columns' motor indices differ from the command columns'");
+      }
+    } else {
+      also_present.push_back(family.label);
+    }
+  }
+  for (std::string_view label : also_present) {
+    found.notes.push_back("also in the log, not used: " + std::string(label));
+  }
+  if (found.speed.empty()) {
+    const bool has_debug = std::any_of(info.fields.begin(), info.fields.end(),
+                                       [](const std::string& f) { return BracketIndex(f, "debug").has_value(); });
+    found.notes.push_back(has_debug ? "no rotor speed columns; debug[0..3] hold eRPM/100 only when debug_mode is "
+                                      "DSHOT_RPM_TELEMETRY, which the CSV does not say: not used"
+                                    : "no rotor speed columns");
+  }
+
+  // The command unit: the columns' unit or names, else their values.
+  if (command_columns.empty()) return found;
+  std::string why;
+  found.command_unit = CommandUnitFromColumns(info, command_columns, why);
+  if (!found.command_unit.empty()) {
+    found.notes.push_back("commands are " + found.command_unit + ": " + why);
+    return found;
+  }
+  if (optional_for_values == nullptr) {
+    found.notes.push_back("command unit unknown: no unit on the columns and no values given");
+    return found;
+  }
+  ValueRange range;
+  for (const std::string& name : found.command) {
+    if (const std::vector<double>* column = optional_for_values->Column(name)) {
+      for (double v : *column) range.Add(v);
+    }
+  }
+  const CommandUnitChoice choice = CommandUnitFromValues(range);
+  found.command_unit = choice.unit;
+  found.notes.push_back("commands are " + (choice.unit.empty() ? std::string("of unknown unit") : choice.unit) +
+                        ": " + choice.reason);
+  return found;
+}
+
+double BlackboxErpmFieldToRadPerSecond(double erpm_div100, int motor_pole_count) {
+  constexpr double kTwoPi = 6.283185307179586;
+  const double pole_pairs = motor_pole_count / 2.0;
+  return erpm_div100 * 100.0 * kTwoPi / 60.0 / pole_pairs;
+}
+
+}  // namespace quadtune::logs

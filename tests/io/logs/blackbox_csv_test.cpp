@@ -1,0 +1,450 @@
+// io/logs/blackbox_csv: the INDIflight extracts in shared/data read with the figures their PROVENANCE.md
+// gives (rows, 1.983 ms uniform sampling, time_s from 0, the motor 0 step at 1.4397 s); blackbox_decode
+// CSV text with Betaflight's real field names (", " separators, "%3d" padding, `(flags)` text) gives
+// units, eRPM/100 speeds and the DShot/PWM choice; every malformed input is one line naming FILE:LINE.
+#include "io/logs/blackbox_csv.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/test_data.hpp"
+
+namespace quadtune::logs {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string FirstLine(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+LogSummary SummaryOf(const std::string& text, const std::string& name = "f.csv") {
+  std::istringstream in(text);
+  return ReadBlackboxCsvSummary(in, name);
+}
+
+Topic TopicOf(const std::string& text, const std::string& name = "f.csv") {
+  std::istringstream in(text);
+  return ReadBlackboxCsvTopic(in, name);
+}
+
+/// The what() of the LogFormatError that reading `text` (summary and topic alike) throws.
+std::string ErrorOf(const std::string& text) {
+  std::string summary_error, topic_error;
+  try {
+    SummaryOf(text);
+  } catch (const LogFormatError& e) {
+    summary_error = e.what();
+  }
+  try {
+    TopicOf(text);
+  } catch (const LogFormatError& e) {
+    topic_error = e.what();
+  }
+  EXPECT_EQ(summary_error, topic_error);
+  EXPECT_EQ(summary_error.find('\n'), std::string::npos) << summary_error;
+  return summary_error;
+}
+
+std::size_t FieldIndex(const TopicInfo& info, const std::string& field) {
+  return static_cast<std::size_t>(std::find(info.fields.begin(), info.fields.end(), field) - info.fields.begin());
+}
+
+std::string UnitOf(const TopicInfo& info, const std::string& field) {
+  const std::size_t i = FieldIndex(info, field);
+  return i < info.units.size() ? info.units[i] : "<no such field>";
+}
+
+bool AnyNoteContains(const BlackboxMotorColumns& found, const std::string& text) {
+  return std::any_of(found.notes.begin(), found.notes.end(),
+                     [&](const std::string& note) { return note.find(text) != std::string::npos; });
+}
+
+// A Betaflight 4.x main frame as blackbox_decode prints it (writeMainCSVHeader: ", " between names,
+// `time (us)`, `vbatLatest (V)`, `amperageLatest (A)`, raw gyro, energyCumulative, then the slow frame).
+const char* const kDecodeHeader =
+    "loopIteration, time (us), axisP[0], axisP[1], axisP[2], axisI[0], axisI[1], axisI[2], axisD[0], axisD[1], "
+    "axisF[0], axisF[1], axisF[2], rcCommand[0], rcCommand[1], rcCommand[2], rcCommand[3], setpoint[0], "
+    "setpoint[1], setpoint[2], setpoint[3], vbatLatest (V), amperageLatest (A), rssi, gyroADC[0], gyroADC[1], "
+    "gyroADC[2], accSmooth[0], accSmooth[1], accSmooth[2], debug[0], debug[1], debug[2], debug[3], motor[0], "
+    "motor[1], motor[2], motor[3], eRPM[0], eRPM[1], eRPM[2], eRPM[3], energyCumulative (mAh), "
+    "flightModeFlags (flags), stateFlags (flags), failsafePhase (flags), rxSignalReceived, rxFlightChannelsValid\n";
+
+/// One blackbox_decode row (fields as "%3d", ", " separators) with the given motor and eRPM values.
+std::string DecodeRow(int iteration, long time_us, int motor, int erpm) {
+  std::ostringstream row;
+  row << "  " << iteration << ", " << time_us << ",  12, -4,   3,  -8,  10,   0,  -21,  15,   0,   0,   0,"
+      << "  0,   0,   0, 1300,   0,   0,   0, 350, 16.3, 12.45, 1023,  -2,   5, -1,  23, -110, 2048,"
+      << "  0,   0,   0,   0, " << motor << ", " << motor + 3 << ", " << motor - 2 << ", " << motor + 1 << ", "
+      << erpm << ", " << erpm + 10 << ", " << erpm - 5 << ", " << erpm + 2 << ",  57, ANGLE_MODE, "
+      << "GPS_FIX_HOME|SMALL_ANGLE, IDLE, 1, 1\n";
+  return row.str();
+}
+
+/// A blackbox_decode CSV whose motor values run from motor_low to motor_high.
+std::string DecodeCsv(int motor_low, int motor_high, const std::string& preamble = "") {
+  std::string csv = preamble + kDecodeHeader;
+  const int rows = 20;
+  for (int i = 0; i < rows; ++i) {
+    const int motor = motor_low + (motor_high - motor_low) * i / (rows - 1);
+    csv += DecodeRow(4 * i, 1000000L + 500L * i, i % 2 == 0 ? motor : motor, 300 + i);
+  }
+  // motor[2] is motor - 2 and motor[1] motor + 3: keep the extremes the caller asked for.
+  return csv;
+}
+
+// --------------------------------------------------------------------------------- the shared extracts
+
+TEST(BlackboxCsv, RecognisesTheSharedExtractsAndNotTheThrustStandCsv) {
+  const auto motors = test::SharedPath("data/motor-logs/LOG00258_motors_extract.csv");
+  const auto flight = test::SharedPath("data/flight-logs/LOG00258_flight.csv");
+  const auto stand = test::SharedPath("data/motor-logs/SO_V5_TimeConstant_Test_2023-12-16_130840.csv");
+  QUADTUNE_REQUIRE_SHARED_FILE(motors);
+  QUADTUNE_REQUIRE_SHARED_FILE(flight);
+  QUADTUNE_REQUIRE_SHARED_FILE(stand);
+  EXPECT_TRUE(LooksLikeBlackboxCsv(FirstLine(motors)));
+  EXPECT_TRUE(LooksLikeBlackboxCsv(FirstLine(flight)));
+  EXPECT_FALSE(LooksLikeBlackboxCsv(FirstLine(stand)));  // Time (s), ESC signal: a thrust stand, not blackbox
+}
+
+TEST(BlackboxCsv, SummaryOfMotorsExtractHasProvenanceRowsSpanAndUniformSampling) {
+  const auto path = test::SharedPath("data/motor-logs/LOG00258_motors_extract.csv");
+  QUADTUNE_REQUIRE_SHARED_FILE(path);
+  std::ifstream in(path, std::ios::binary);
+  const LogSummary summary = ReadBlackboxCsvSummary(in, path.string());
+  EXPECT_EQ(summary.format, "blackbox-csv");
+  ASSERT_EQ(summary.topics.size(), 1u);
+  const TopicInfo& topic = summary.topics[0];
+  EXPECT_EQ(topic.name, "blackbox");
+  EXPECT_EQ(topic.rows, 4280);
+  EXPECT_EQ(topic.fields.size(), 15u);
+  EXPECT_EQ(topic.fields.front(), "time_s");
+  EXPECT_EQ(topic.fields.back(), "loopIteration");
+  EXPECT_EQ(summary.info.at("time_column"), "time_us");  // the flight controller's clock
+  EXPECT_DOUBLE_EQ(topic.first_time_s, 236.715787);
+  EXPECT_NEAR(topic.last_time_s - topic.first_time_s, 8.485156, 1e-9);
+  EXPECT_EQ(summary.info.at("sample_interval_median_s"), "0.001983");
+  EXPECT_TRUE(summary.dropouts.empty());  // "no gaps"
+  EXPECT_EQ(summary.info.at("motor_command_unit"), "dshot");
+  EXPECT_EQ(UnitOf(topic, "motor[0]"), "dshot");
+  EXPECT_EQ(UnitOf(topic, "time_us"), "us");
+  EXPECT_EQ(UnitOf(topic, "time_s"), "s");
+  EXPECT_FALSE(summary.truncated_at_byte);
+  EXPECT_TRUE(summary.warnings.empty()) << summary.warnings.front();
+}
+
+TEST(BlackboxCsv, TopicOfMotorsExtractStartsAtZeroAndHasTheMotor0StepAt1_4397s) {
+  const auto path = test::SharedPath("data/motor-logs/LOG00258_motors_extract.csv");
+  QUADTUNE_REQUIRE_SHARED_FILE(path);
+  std::ifstream in(path, std::ios::binary);
+  const Topic topic = ReadBlackboxCsvTopic(in, path.string());
+  ASSERT_EQ(topic.time_s.size(), 4280u);
+  const std::vector<double>& time_from_first = *topic.Column("time_s");
+  EXPECT_EQ(time_from_first.front(), 0.0);
+  for (std::size_t i = 0; i < topic.time_s.size(); ++i) {
+    ASSERT_NEAR(topic.time_s[i] - topic.time_s[0], time_from_first[i], 1e-6) << "row " << i;
+  }
+  // PROVENANCE: motor 0 steps 158 -> 819 at 1.4397 s.
+  const std::vector<double>& motor0 = *topic.Column("motor[0]");
+  std::size_t step = 1;
+  while (step < motor0.size() && !(motor0[step - 1] == 158.0 && motor0[step] == 819.0)) ++step;
+  ASSERT_LT(step, motor0.size());
+  EXPECT_NEAR(time_from_first[step], 1.4397, 0.001);
+  EXPECT_NEAR(topic.time_s[step] - topic.time_s[0], 1.4397, 0.001);
+  EXPECT_EQ((*topic.Column("loopIteration"))[1], 4.0);  // blackbox every 4th PID loop
+}
+
+TEST(BlackboxCsv, FindsDshotCommandsAndUnfilteredSpeedsInMotorsExtract) {
+  const auto path = test::SharedPath("data/motor-logs/LOG00258_motors_extract.csv");
+  QUADTUNE_REQUIRE_SHARED_FILE(path);
+  std::ifstream in(path, std::ios::binary);
+  const Topic topic = ReadBlackboxCsvTopic(in, path.string());
+  const BlackboxMotorColumns found = FindBlackboxMotorColumns(topic.info, &topic);
+  EXPECT_EQ(found.command, (std::vector<std::string>{"motor[0]", "motor[1]", "motor[2]", "motor[3]"}));
+  EXPECT_EQ(found.speed, (std::vector<std::string>{"omegaUnfiltered[0]", "omegaUnfiltered[1]",
+                                                   "omegaUnfiltered[2]", "omegaUnfiltered[3]"}));
+  EXPECT_EQ(found.speed_unit, "rad_s");
+  EXPECT_EQ(found.command_unit, "dshot");
+  EXPECT_TRUE(AnyNoteContains(found, "unfiltered"));
+  EXPECT_TRUE(AnyNoteContains(found, "also in the log, not used: omega[i]"));
+}
+
+TEST(BlackboxCsv, ReadsBothFlightExtractsWithTheirUnitsAndMotorColumns) {
+  struct Expected {
+    const char* file;
+    std::int64_t rows;
+    double span_s;
+  };
+  for (const Expected& expected : {Expected{"data/flight-logs/LOG00258_flight.csv", 4280, 8.485156},
+                                   Expected{"data/flight-logs/LOG00262_flight.csv", 4589, 9.097622}}) {
+    SCOPED_TRACE(expected.file);
+    const auto path = test::SharedPath(expected.file);
+    QUADTUNE_REQUIRE_SHARED_FILE(path);
+    std::ifstream in(path, std::ios::binary);
+    const Topic topic = ReadBlackboxCsvTopic(in, path.string());
+    EXPECT_EQ(topic.info.rows, expected.rows);
+    EXPECT_EQ(topic.info.fields.size(), 20u);
+    EXPECT_NEAR(topic.info.last_time_s - topic.info.first_time_s, expected.span_s, 1e-9);
+    EXPECT_EQ((*topic.Column("time_s")).front(), 0.0);
+    EXPECT_EQ(UnitOf(topic.info, "gyro_x_rad_s"), "rad/s");
+    EXPECT_EQ(UnitOf(topic.info, "acc_z_m_s2"), "m/s^2");
+    EXPECT_EQ(UnitOf(topic.info, "motor3_dshot"), "dshot");
+    EXPECT_EQ(UnitOf(topic.info, "qw"), "");
+    const BlackboxMotorColumns found = FindBlackboxMotorColumns(topic.info, nullptr);
+    EXPECT_EQ(found.command,
+              (std::vector<std::string>{"motor0_dshot", "motor1_dshot", "motor2_dshot", "motor3_dshot"}));
+    EXPECT_EQ(found.speed,
+              (std::vector<std::string>{"omega0_rad_s", "omega1_rad_s", "omega2_rad_s", "omega3_rad_s"}));
+    EXPECT_EQ(found.speed_unit, "rad_s");
+    EXPECT_EQ(found.command_unit, "dshot");  // from the names, no values needed
+  }
+}
+
+TEST(BlackboxCsv, FlightExtractSummaryHasUniform1_983msSamplingFromZero) {
+  const auto path = test::SharedPath("data/flight-logs/LOG00262_flight.csv");
+  QUADTUNE_REQUIRE_SHARED_FILE(path);
+  std::ifstream in(path, std::ios::binary);
+  const LogSummary summary = ReadBlackboxCsvSummary(in, path.string());
+  EXPECT_EQ(summary.info.at("sample_interval_median_s"), "0.001983");
+  EXPECT_NEAR(std::stod(summary.info.at("sample_rate_hz")), 504.3, 0.1);
+  EXPECT_TRUE(summary.dropouts.empty());
+  EXPECT_EQ(summary.info.at("motor_command_unit_reason"), "the motor column names end in _dshot");
+  EXPECT_DOUBLE_EQ(summary.start_time_s, 297.302027);
+}
+
+// ------------------------------------------------------------------------- blackbox_decode-style text
+
+TEST(BlackboxCsv, RecognisesBlackboxDecodeHeaderAndPreambles) {
+  EXPECT_TRUE(LooksLikeBlackboxCsv(kDecodeHeader));
+  EXPECT_TRUE(LooksLikeBlackboxCsv("\xEF\xBB\xBF\"loopIteration\",\"time\",\"motor[0]\"\r\n"));
+  EXPECT_TRUE(LooksLikeBlackboxCsv("H Product:Blackbox flight data recorder by Nicholas Sherlock"));
+  EXPECT_TRUE(LooksLikeBlackboxCsv("\"Product\",\"Blackbox flight data recorder by Nicholas Sherlock\""));
+  EXPECT_TRUE(LooksLikeBlackboxCsv("time_s,time_us,motor[0],motor[1]"));
+  EXPECT_FALSE(LooksLikeBlackboxCsv("time_s,gyro_x_rad_s"));          // no motors, no loopIteration
+  EXPECT_FALSE(LooksLikeBlackboxCsv("timestamp,x,y,z"));               // a ULog-style CSV
+  EXPECT_FALSE(LooksLikeBlackboxCsv("Time (s),ESC signal,Servo 1"));  // a thrust stand
+  EXPECT_FALSE(LooksLikeBlackboxCsv(""));
+}
+
+TEST(BlackboxCsv, BlackboxDecodeCsvGivesUnitsFromTheHeaderAndFlagsAsNaN) {
+  const std::string csv = DecodeCsv(160, 900);
+  const Topic topic = TopicOf(csv);
+  ASSERT_EQ(topic.info.rows, 20);
+  EXPECT_EQ(topic.info.fields[1], "time");
+  EXPECT_EQ(UnitOf(topic.info, "time"), "us");
+  EXPECT_EQ(UnitOf(topic.info, "vbatLatest"), "V");
+  EXPECT_EQ(UnitOf(topic.info, "amperageLatest"), "A");
+  EXPECT_EQ(UnitOf(topic.info, "energyCumulative"), "mAh");
+  EXPECT_EQ(UnitOf(topic.info, "gyroADC[0]"), "");  // blackbox_decode's default --unit-rotation raw
+  EXPECT_EQ(UnitOf(topic.info, "eRPM[0]"), "eRPM/100");
+  EXPECT_EQ(UnitOf(topic.info, "flightModeFlags"), "flags");
+  EXPECT_DOUBLE_EQ(topic.time_s[0], 1.0);
+  EXPECT_DOUBLE_EQ(topic.time_s[19], 1.0 + 19 * 500e-6);
+  EXPECT_EQ((*topic.Column("axisP[1]"))[0], -4.0);
+  EXPECT_DOUBLE_EQ((*topic.Column("vbatLatest"))[0], 16.3);
+  EXPECT_TRUE(std::isnan((*topic.Column("flightModeFlags"))[0]));  // "ANGLE_MODE" is text
+  EXPECT_EQ((*topic.Column("rxFlightChannelsValid"))[0], 1.0);
+}
+
+TEST(BlackboxCsv, ErpmFieldIsErpmOver100AndGivesRadPerSecondWithThePoleCount) {
+  // A 14-pole motor at 30 000 eRPM (eRPM[n] = 300) turns at 30000 / 7 rpm.
+  EXPECT_NEAR(BlackboxErpmFieldToRadPerSecond(300.0, 14), 30000.0 / 7.0 * 2.0 * kPi / 60.0, 1e-9);
+  // INDIflight's 12-pole motors: 707 rad/s at idle is 6751 rpm, eRPM 40508, eRPM[n] 405.08.
+  EXPECT_NEAR(BlackboxErpmFieldToRadPerSecond(405.08, 12), 707.0, 0.05);
+
+  const Topic topic = TopicOf(DecodeCsv(160, 900));
+  const BlackboxMotorColumns found = FindBlackboxMotorColumns(topic.info, &topic);
+  EXPECT_EQ(found.speed, (std::vector<std::string>{"eRPM[0]", "eRPM[1]", "eRPM[2]", "eRPM[3]"}));
+  EXPECT_EQ(found.speed_unit, "erpm_div100");
+  EXPECT_TRUE(AnyNoteContains(found, "eRPM/100"));
+  EXPECT_EQ((*topic.Column("eRPM[1]"))[0], 310.0);
+}
+
+TEST(BlackboxCsv, DshotChosenFromValuesBelowThePwmFloor) {
+  const std::string csv = DecodeCsv(160, 1400);
+  const LogSummary summary = SummaryOf(csv);
+  EXPECT_EQ(summary.info.at("motor_command_unit"), "dshot");
+  EXPECT_NE(summary.info.at("motor_command_unit_reason").find("below PWM"), std::string::npos);
+  EXPECT_TRUE(summary.warnings.empty());
+  EXPECT_EQ(UnitOf(summary.topics[0], "motor[0]"), "dshot");
+  const Topic topic = TopicOf(csv);
+  EXPECT_EQ(UnitOf(topic.info, "motor[3]"), "dshot");
+  EXPECT_EQ(FindBlackboxMotorColumns(topic.info, &topic).command_unit, "dshot");
+}
+
+TEST(BlackboxCsv, DshotChosenFromValuesAbovePwmsCeiling) {
+  const LogSummary summary = SummaryOf(DecodeCsv(1200, 2040));  // motor[1] reaches 2043
+  EXPECT_EQ(summary.info.at("motor_command_unit"), "dshot");
+  EXPECT_NE(summary.info.at("motor_command_unit_reason").find("above PWM"), std::string::npos);
+}
+
+TEST(BlackboxCsv, PwmChosenFromValuesInsideThePwmRangeWithAWarning) {
+  const std::string csv = DecodeCsv(1100, 1900);
+  const LogSummary summary = SummaryOf(csv);
+  EXPECT_EQ(summary.info.at("motor_command_unit"), "pwm_us");
+  ASSERT_EQ(summary.warnings.size(), 1u);
+  EXPECT_NE(summary.warnings[0].find("pwm_us"), std::string::npos);
+  EXPECT_EQ(UnitOf(summary.topics[0], "motor[0]"), "us");
+  const Topic topic = TopicOf(csv);
+  EXPECT_EQ(FindBlackboxMotorColumns(topic.info, &topic).command_unit, "pwm_us");
+  // Without the reader's units and without values nothing tells.
+  TopicInfo bare = topic.info;
+  std::fill(bare.units.begin(), bare.units.end(), "");
+  const BlackboxMotorColumns blind = FindBlackboxMotorColumns(bare, nullptr);
+  EXPECT_EQ(blind.command_unit, "");
+  EXPECT_TRUE(AnyNoteContains(blind, "unknown"));
+  EXPECT_EQ(FindBlackboxMotorColumns(bare, &topic).command_unit, "pwm_us");
+}
+
+TEST(BlackboxCsv, MotorOutputHeaderLineOverridesTheValues) {
+  // Values 1100..1900 alone would say PWM; the raw header's motorOutput says DShot.
+  const std::string preamble =
+      "H Product:Blackbox flight data recorder by Nicholas Sherlock\nH Data version:2\nH motorOutput:158,2047\n"
+      "H motor_poles:12\n";
+  const LogSummary summary = SummaryOf(DecodeCsv(1100, 1900, preamble));
+  EXPECT_EQ(summary.info.at("motor_command_unit"), "dshot");
+  EXPECT_EQ(summary.info.at("motor_command_unit_reason"), "header line motorOutput is 158,2047 (DShot's 48+idle..2047)");
+  EXPECT_EQ(summary.info.at("motor_poles"), "12");
+  EXPECT_EQ(summary.info.at("Data version"), "2");
+  EXPECT_TRUE(summary.warnings.empty());
+  const LogSummary pwm = SummaryOf(DecodeCsv(160, 900, "H motorOutput:1070,2000\n"));
+  EXPECT_EQ(pwm.info.at("motor_command_unit"), "pwm_us");
+  const LogSummary protocol = SummaryOf(DecodeCsv(1100, 1900, "H motor_pwm_protocol:DSHOT600\n"));
+  EXPECT_EQ(protocol.info.at("motor_command_unit"), "dshot");
+}
+
+TEST(BlackboxCsv, ReadsBlackboxExplorerExportWithQuotedPreambleAndRawMicroseconds) {
+  const std::string csv =
+      "\"Product\",\"Blackbox flight data recorder by Nicholas Sherlock\"\n"
+      "\"motorOutput\",\"48,2047\"\n"
+      "\"loopIteration\",\"time\",\"motor[0]\",\"motor[1]\"\n"
+      "0,5000000,48,52\n"
+      "1,5000125,NaN,60\n";
+  const LogSummary summary = SummaryOf(csv);
+  EXPECT_EQ(summary.info.at("motorOutput"), "48,2047");
+  EXPECT_EQ(summary.info.at("motor_command_unit"), "dshot");
+  EXPECT_DOUBLE_EQ(summary.start_time_s, 5.0);
+  EXPECT_EQ(summary.info.at("sample_interval_median_s"), "0.000125");
+  const Topic topic = TopicOf(csv);
+  EXPECT_TRUE(std::isnan((*topic.Column("motor[0]"))[1]));
+  EXPECT_DOUBLE_EQ(topic.time_s[1], 5.000125);
+}
+
+TEST(BlackboxCsv, HandlesCrlfBomQuotedNamesTrailingEmptyColumnAndCommentLines) {
+  const std::string csv =
+      "\xEF\xBB\xBF# decoded by hand\r\n"
+      "\"time (s)\",\"motor[0]\",\"a \"\"quoted\"\" name\",\r\n"
+      "0.0,100,1.5,\r\n"
+      "\r\n"
+      "# a comment between rows\r\n"
+      "0.002,,2.5,\r\n"
+      "0.004,120,3.5e0,\r\n"
+      "# m-> Type: exp_decay      Time-Constant: 0.030\r\n";
+  const LogSummary summary = SummaryOf(csv);
+  ASSERT_EQ(summary.topics.size(), 1u);
+  EXPECT_EQ(summary.topics[0].fields, (std::vector<std::string>{"time", "motor[0]", "a \"quoted\" name"}));
+  EXPECT_EQ(summary.topics[0].rows, 3);
+  EXPECT_EQ(summary.info.at("comment_lines_skipped"), "3");
+  const Topic topic = TopicOf(csv);
+  EXPECT_DOUBLE_EQ(topic.time_s[2], 0.004);
+  EXPECT_TRUE(std::isnan((*topic.Column("motor[0]"))[1]));  // an empty cell
+  EXPECT_EQ((*topic.Column("a \"quoted\" name"))[2], 3.5);
+}
+
+TEST(BlackboxCsv, ShortRowsReadAsNaNWithOneWarning) {
+  const LogSummary summary = SummaryOf("time_us,motor[0],motor[1]\n1000,100,101\n2000,102\n3000\n4000,1,2\n");
+  EXPECT_EQ(summary.topics[0].rows, 4);
+  ASSERT_EQ(summary.warnings.size(), 1u);
+  EXPECT_EQ(summary.warnings[0].rfind("f.csv:3: 2 row(s) have fewer cells", 0), 0u) << summary.warnings[0];
+  const Topic topic = TopicOf("time_us,motor[0],motor[1]\n1000,100,101\n2000,102\n");
+  EXPECT_TRUE(std::isnan((*topic.Column("motor[1]"))[1]));
+}
+
+TEST(BlackboxCsv, FileCutInsideItsLastRowReadsTheRowsBefore) {
+  const std::string csv = "time_us,motor[0],motor[1]\n1000,100,101\n2000,102,103\n3000,1";
+  const LogSummary summary = SummaryOf(csv);
+  EXPECT_EQ(summary.topics[0].rows, 2);
+  ASSERT_TRUE(summary.truncated_at_byte);
+  EXPECT_EQ(*summary.truncated_at_byte, csv.find("3000"));
+  ASSERT_EQ(summary.warnings.size(), 1u);
+  EXPECT_NE(summary.warnings[0].find("stops inside its last row"), std::string::npos);
+  EXPECT_EQ(TopicOf(csv).time_s.size(), 2u);
+  // A complete last row without a line end is a row.
+  EXPECT_EQ(SummaryOf("time_us,motor[0]\n1000,100\n2000,102").topics[0].rows, 2);
+}
+
+TEST(BlackboxCsv, ReadsRowsAcrossBlockBoundaries) {
+  // ~3.4 MB: lines straddle the reader's 1 MiB blocks.
+  std::string csv = "loopIteration,time (us),motor[0],gyroADC[0]\n";
+  const int rows = 150000;
+  for (int i = 0; i < rows; ++i) {
+    csv += std::to_string(i) + "," + std::to_string(1000000 + 125 * i) + "," + std::to_string(48 + i % 2000) +
+           "," + std::to_string(i % 7) + ".25\n";
+  }
+  const Topic topic = TopicOf(csv);
+  ASSERT_EQ(topic.time_s.size(), static_cast<std::size_t>(rows));
+  for (int i = 0; i < rows; i += 997) {
+    ASSERT_EQ((*topic.Column("loopIteration"))[i], i);
+    ASSERT_EQ((*topic.Column("motor[0]"))[i], 48 + i % 2000);
+    ASSERT_EQ((*topic.Column("gyroADC[0]"))[i], i % 7 + 0.25);
+  }
+  EXPECT_DOUBLE_EQ(topic.time_s.back(), (1000000 + 125.0 * (rows - 1)) * 1e-6);
+}
+
+// ----------------------------------------------------------------------------------------- bad inputs
+
+TEST(BlackboxCsv, NonNumberInANumericColumnIsOneLineWithItsLineNumber) {
+  EXPECT_EQ(ErrorOf("time_us,motor[0]\n1000,100\n2000,12a\n"),
+            "f.csv:3: expected a number in column \"motor[0]\", found \"12a\"");
+  EXPECT_EQ(ErrorOf(std::string(kDecodeHeader) + DecodeRow(0, 1000, 200, 300) + "  4, 1500, X\n"),
+            "f.csv:3: expected a number in column \"axisP[0]\", found \"X\"");
+}
+
+TEST(BlackboxCsv, TimeGoingBackIsOneLineWithItsLineNumber) {
+  EXPECT_EQ(ErrorOf("loopIteration,time (us),motor[0]\n0,2000,100\n4,2500,100\n8,2400,100\n"),
+            "f.csv:4: expected \"time (us)\" >= 2500 (as on line 3; time does not go back), found 2400");
+  EXPECT_EQ(ErrorOf("time_us,motor[0]\n1000,100\n,100\n"),
+            "f.csv:3: expected a time in column \"time_us\", found an empty cell");
+}
+
+TEST(BlackboxCsv, RowWithMoreCellsThanTheHeaderIsOneLineWithItsLineNumber) {
+  EXPECT_EQ(ErrorOf("time_us,motor[0]\n1000,100\n2000,100,7\n"),
+            "f.csv:3: expected at most 2 cells (as in the header on line 1), found 3 cells");
+  EXPECT_EQ(ErrorOf("time_us,motor[0],\n1000,100,\n2000,100,7\n"),
+            "f.csv:3: expected an empty cell under the header's empty last column, found \"7\"");
+}
+
+TEST(BlackboxCsv, MalformedHeadersAndQuotesAreOneLineErrors) {
+  EXPECT_EQ(ErrorOf(""), "f.csv:1: expected a header line of field names, found the end of the file");
+  EXPECT_EQ(ErrorOf("# only a comment\n"), "f.csv:2: expected a header line of field names, found the end of the file");
+  EXPECT_EQ(ErrorOf("motor[0],motor[1],gyro\n1,2,3\n"),
+            "f.csv:1: expected a header line of field names with time (us), time, time_us or time_s, found "
+            "\"motor[0],motor[1],gyro\"");
+  EXPECT_EQ(ErrorOf("time_us,\"motor[0]\n"),
+            "f.csv:1: expected a header of comma-separated names, found \"time_us,\"motor[0]\"");
+  EXPECT_EQ(ErrorOf("time_us,motor[0]\n1000,\"100\n"),
+            "f.csv:2: expected cells with balanced quotes, found \"1000,\"100\"");
+}
+
+TEST(BlackboxCsv, HostileSizesAreRefusedWithinTheLimits) {
+  std::string wide = "time_us";
+  for (int i = 0; i < 5000; ++i) wide += ",c" + std::to_string(i);
+  EXPECT_EQ(ErrorOf(wide + "\n"), "f.csv:1: expected at most 4096 columns, found 5001");
+  const std::string long_line = "time_us,motor[0]\n1000," + std::string(3u << 20, '1') + "\n";
+  EXPECT_EQ(ErrorOf(long_line), "f.csv:2: expected a line of at most 1048576 bytes, found a longer one");
+  std::string endless_preamble;
+  for (int i = 0; i < 5000; ++i) endless_preamble += "H key" + std::to_string(i) + ":1\n";
+  EXPECT_EQ(ErrorOf(endless_preamble + "time_us,motor[0]\n").rfind("f.csv:4097: expected a header line", 0), 0u);
+}
+
+}  // namespace
+}  // namespace quadtune::logs
