@@ -96,6 +96,9 @@ class LineReader {
     }
   }
 
+  /// Bytes of the stream up to the end of the last line returned.
+  std::uint64_t bytes_consumed() const { return offset_; }
+
  private:
   void Emit(Line& line, std::string_view text, bool ended_by_newline) {
     if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
@@ -204,8 +207,34 @@ std::vector<std::string> SplitHeaderCells(std::string_view line, bool* bad_quote
   return cells;
 }
 
-/// A numeric cell: empty → NaN; plain integers of up to 15 digits by a digit loop (exact); anything
-/// else through std::from_chars (decimals, exponents, nan, inf), which must consume the whole cell.
+/// A plain decimal `[-+]digits[.digits]` of at most 15 digits starting at p: its value in `out` and the
+/// end of its text, or nullptr for anything else (no digits, an exponent, more digits). Exact: the
+/// digits form an integer below 2^53 and 10^k (k <= 15) is exact, so one division rounds correctly and
+/// gives what std::from_chars gives (Clinger's fast path).
+[[gnu::always_inline]] inline const char* ParsePlainDecimal(const char* p, const char* end, double& out) {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const bool negative = p < end && *p == '-';
+  if (p < end && (*p == '-' || *p == '+')) ++p;
+  std::uint64_t mantissa = 0;
+  int digits = 0, fraction_digits = 0;
+  for (; p < end && static_cast<unsigned>(*p - '0') <= 9u; ++p, ++digits) {
+    mantissa = mantissa * 10 + static_cast<unsigned>(*p - '0');
+  }
+  if (p < end && *p == '.') {
+    for (++p; p < end && static_cast<unsigned>(*p - '0') <= 9u; ++p, ++digits, ++fraction_digits) {
+      mantissa = mantissa * 10 + static_cast<unsigned>(*p - '0');
+    }
+  }
+  if (digits == 0 || digits > 15 || (p < end && (*p == 'e' || *p == 'E'))) return nullptr;
+  double value = static_cast<double>(mantissa);
+  if (fraction_digits > 0) value /= kPow10[fraction_digits];
+  out = negative ? -value : value;
+  return p;
+}
+
+/// A numeric cell: empty → NaN; plain decimals by ParsePlainDecimal; anything else through
+/// std::from_chars (exponents, long digit strings, nan, inf), which must consume the whole cell.
 bool ParseNumber(std::string_view cell, double& out) {
   if (cell.empty()) {
     out = kNaN;
@@ -213,17 +242,7 @@ bool ParseNumber(std::string_view cell, double& out) {
   }
   const char* p = cell.data();
   const char* const end = p + cell.size();
-  const bool negative = *p == '-';
-  const char* digits = (*p == '-' || *p == '+') ? p + 1 : p;
-  if (digits < end && end - digits <= 15) {
-    std::uint64_t value = 0;
-    const char* q = digits;
-    while (q < end && static_cast<unsigned>(*q - '0') <= 9u) value = value * 10 + static_cast<unsigned>(*q++ - '0');
-    if (q == end) {
-      out = negative ? -static_cast<double>(value) : static_cast<double>(value);
-      return true;
-    }
-  }
+  if (ParsePlainDecimal(p, end, out) == end) return true;
   if (*p == '+') ++p;
   const auto result = std::from_chars(p, end, out);
   return result.ec == std::errc() && result.ptr == end;
@@ -334,7 +353,7 @@ bool ReadPreambleLine(std::string_view text, const std::vector<std::string>& cel
     preamble[std::string(Trim(text.substr(2, colon - 2)))] = std::string(Trim(text.substr(colon + 1)));
     return true;
   }
-  if (cells.size() == 2 && !cells[0].empty()) {
+  if (cells.size() == 2 && !cells[0].empty() && Trim(text).substr(0, 1) == "\"") {  // the export quotes both
     preamble[cells[0]] = cells[1];
     return true;
   }
@@ -407,10 +426,12 @@ class BlackboxCsvParser {
   bool NextRow(std::vector<double>& values, double& time_raw) {
     Line line;
     while (lines_.Next(line)) {
-      if (Trim(line.text).empty()) continue;
-      if (IsCommentLine(line.text)) {
-        ++comment_lines_;
-        continue;
+      if (line.text.empty() || IsBlank(line.text.front()) || line.text.front() == '#') {
+        if (Trim(line.text).empty()) continue;
+        if (IsCommentLine(line.text)) {
+          ++comment_lines_;
+          continue;
+        }
       }
       values.resize(header_.fields.size());
       const std::size_t cells = ParseRow(line, values);
@@ -449,6 +470,7 @@ class BlackboxCsvParser {
   }
 
   std::optional<std::uint64_t> truncated_at_byte() const { return truncated_at_byte_; }
+  std::uint64_t bytes_consumed() const { return lines_.bytes_consumed(); }
   std::int64_t comment_lines() const { return comment_lines_; }
 
  private:
@@ -477,31 +499,78 @@ class BlackboxCsvParser {
     Fail(file_name_, line.number + 1, "a header line of field names", "the end of the file");
   }
 
-  /// Parses the cells of one data row into `values`; returns how many cells the row has.
+  /// Parses the cells of one data row into `values`; returns how many cells the row has (at most the
+  /// fields). Lines without quotes, nearly all, take the one-pass path.
   std::size_t ParseRow(const Line& line, std::vector<double>& values) {
-    const std::size_t fields = header_.fields.size();
-    const CellSplit split = ForEachCell(line.text, [&](std::size_t i, std::string_view cell, bool) {
-      if (i >= fields) {
-        if (i < header_.cells_allowed && !cell.empty()) {
-          Fail(file_name_, line.number, "an empty cell under the header's empty last column", Quoted(cell));
-        }
-        return;
-      }
-      if (!ParseNumber(cell, values[i])) {
-        if (!header_.text_column[i]) {
-          Fail(file_name_, line.number, "a number in column " + Quoted(header_.cells_as_written[i]), Quoted(cell));
-        }
-        values[i] = kNaN;
-      }
-    });
-    if (split.bad_quote) Fail(file_name_, line.number, "cells with balanced quotes", Quoted(line.text));
-    if (split.cells > header_.cells_allowed) {
+    const bool has_quote = std::memchr(line.text.data(), '"', line.text.size()) != nullptr;
+    const std::size_t cells = has_quote ? ParseQuotedRow(line, values) : ParseUnquotedRow(line, values);
+    if (cells > header_.cells_allowed) {
       Fail(file_name_, line.number,
            "at most " + std::to_string(header_.cells_allowed) + " cells (as in the header on line " +
                std::to_string(header_.line_number) + ")",
-           std::to_string(split.cells) + " cells");
+           std::to_string(cells) + " cells");
     }
-    return std::min(split.cells, fields);
+    return std::min(cells, header_.fields.size());
+  }
+
+  /// One pass over the characters: a plain decimal followed by a comma or the line end is stored as it
+  /// is scanned; any other cell goes through StoreCell.
+  std::size_t ParseUnquotedRow(const Line& line, std::vector<double>& values) {
+    const std::size_t fields = header_.fields.size();
+    double* const out = values.data();
+    const char* p = line.text.data();
+    const char* const end = p + line.text.size();
+    std::size_t cells = 0;
+    for (;; ++cells) {
+      const char* const cell_start = p;
+      while (p < end && IsBlank(*p)) ++p;
+      double value = 0.0;
+      const char* after = cells < fields ? ParsePlainDecimal(p, end, value) : nullptr;
+      while (after != nullptr && after < end && IsBlank(*after)) ++after;
+      if (after != nullptr && (after == end || *after == ',')) {
+        out[cells] = value;
+        p = after;
+      } else {
+        p = StoreCellFrom(line.number, cells, cell_start, end, values);
+      }
+      if (p >= end) return cells + 1;
+      ++p;  // past the comma
+    }
+  }
+
+  /// The slow path of ParseUnquotedRow: the cell from `cell_start` to the next comma; returns where it ends.
+  [[gnu::noinline]] const char* StoreCellFrom(std::int64_t line_number, std::size_t i, const char* cell_start,
+                                              const char* end, std::vector<double>& values) {
+    const void* comma = std::memchr(cell_start, ',', static_cast<std::size_t>(end - cell_start));
+    const char* cell_end = comma != nullptr ? static_cast<const char*>(comma) : end;
+    StoreCell(line_number, i, Trim(std::string_view(cell_start, static_cast<std::size_t>(cell_end - cell_start))),
+              values);
+    return cell_end;
+  }
+
+  std::size_t ParseQuotedRow(const Line& line, std::vector<double>& values) {
+    const CellSplit split = ForEachCell(line.text, [&](std::size_t i, std::string_view cell, bool) {
+      StoreCell(line.number, i, cell, values);
+    });
+    if (split.bad_quote) Fail(file_name_, line.number, "cells with balanced quotes", Quoted(line.text));
+    return split.cells;
+  }
+
+  /// Cell i of a row: a number, NaN for text in a `(flags)` column, nothing past the fields (where only
+  /// an empty cell under an empty trailing header column is allowed).
+  void StoreCell(std::int64_t line_number, std::size_t i, std::string_view cell, std::vector<double>& values) {
+    if (i >= header_.fields.size()) {
+      if (i < header_.cells_allowed && !cell.empty()) {
+        Fail(file_name_, line_number, "an empty cell under the header's empty last column", Quoted(cell));
+      }
+      return;
+    }
+    if (!ParseNumber(cell, values[i])) {
+      if (!header_.text_column[i]) {
+        Fail(file_name_, line_number, "a number in column " + Quoted(header_.cells_as_written[i]), Quoted(cell));
+      }
+      values[i] = kNaN;
+    }
   }
 
   void CheckTime(std::int64_t line_number, double time_raw) {
@@ -678,6 +747,34 @@ void RecordTiming(const std::vector<double>& times_raw, double seconds_per_unit,
   }
 }
 
+/// Rows read before the columns are reserved for the whole file.
+constexpr std::size_t kRowsBeforeReserve = 256;
+
+/// The size of a seekable stream from its current position (nullopt for a pipe such as stdin).
+std::optional<std::uint64_t> StreamBytes(std::istream& in) {
+  const std::istream::pos_type here = in.tellg();
+  if (here == std::istream::pos_type(-1)) return std::nullopt;
+  in.seekg(0, std::ios::end);
+  const std::istream::pos_type end = in.tellg();
+  in.seekg(here);
+  if (end == std::istream::pos_type(-1) || !in || end < here) {
+    in.clear();
+    in.seekg(here);
+    return std::nullopt;
+  }
+  return static_cast<std::uint64_t>(end - here);
+}
+
+/// Reserves every column for the rows the rest of the file will hold at the bytes per row seen so far
+/// (saves the copies of growing 8 bytes per cell; bounded by the file's size, as the rows are).
+void ReserveForEstimatedRows(std::uint64_t bytes_so_far, std::uint64_t stream_bytes, Topic& topic) {
+  if (bytes_so_far == 0) return;
+  const double rows_per_byte = static_cast<double>(topic.time_s.size()) / static_cast<double>(bytes_so_far);
+  const auto rows = static_cast<std::size_t>(1.02 * rows_per_byte * static_cast<double>(stream_bytes)) + 16;
+  topic.time_s.reserve(rows);
+  for (std::vector<double>& column : topic.columns) column.reserve(rows);
+}
+
 TopicInfo TopicInfoFromHeader(const Header& header) {
   TopicInfo info;
   info.name = "blackbox";
@@ -808,6 +905,7 @@ LogSummary ReadBlackboxCsvSummary(std::istream& in, std::string_view file_name) 
 }
 
 Topic ReadBlackboxCsvTopic(std::istream& in, std::string_view file_name) {
+  const std::optional<std::uint64_t> stream_bytes = StreamBytes(in);  // before the parser reads
   BlackboxCsvParser parser(in, file_name);
   const Header& header = parser.header();
   Topic topic;
@@ -818,6 +916,9 @@ Topic ReadBlackboxCsvTopic(std::istream& in, std::string_view file_name) {
   while (parser.NextRow(row, time_raw)) {
     topic.time_s.push_back(time_raw * header.seconds_per_time_unit);
     for (std::size_t c = 0; c < row.size(); ++c) topic.columns[c].push_back(row[c]);
+    if (topic.time_s.size() == kRowsBeforeReserve && stream_bytes) {
+      ReserveForEstimatedRows(parser.bytes_consumed(), *stream_bytes, topic);
+    }
   }
   const std::vector<std::size_t> motor_columns = MotorCommandColumns(header.fields);
   ValueRange motor_values;

@@ -9,8 +9,9 @@
 // gyroADC[] and accSmooth[] are raw unless --unit-rotation deg/s|rad/s, --unit-acceleration g|m/s2; the
 // slow-frame fields follow (`flightModeFlags (flags)`, `stateFlags (flags)`, `failsafePhase (flags)` print
 // as text such as `ANGLE_MODE|HORIZON_MODE`), cells are printf'd with "%3d" (leading spaces). motor[] is
-// the raw motor output: the DShot value (0 stop, 48..2047 throttle; idle = 48 + dshot_idle_value) or, for
-// analog protocols, the pulse width in µs (~1000..2000). The raw log's header lines (`H motorOutput:158,2047`,
+// the raw motor output: the DShot value (0 stop, 48..2047 throttle, idle 48 + dshot_idle_value % of 1999,
+// e.g. 158 at 5.5 %; drivers/dshot.c dshotInitEndpoints) or, for analog protocols, the pulse width in µs
+// (~1000..2000). The raw log's header lines (`H motorOutput:158,2047`,
 // `H motor_poles:14`, ...) are NOT in the CSV; lines of that form (or Blackbox Explorer's `"key","value"`
 // lines) in front of the field names are read into LogSummary::info.
 //

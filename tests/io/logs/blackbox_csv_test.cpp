@@ -6,9 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <streambuf>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -400,6 +404,56 @@ TEST(BlackboxCsv, ReadsRowsAcrossBlockBoundaries) {
   EXPECT_DOUBLE_EQ(topic.time_s.back(), (1000000 + 125.0 * (rows - 1)) * 1e-6);
 }
 
+/// A stream that cannot seek (like stdin from a pipe) and hands out a few bytes at a time.
+class TrickleBuffer : public std::streambuf {
+ public:
+  explicit TrickleBuffer(std::string text) : text_(std::move(text)) {}
+
+ protected:
+  int_type underflow() override {
+    if (position_ >= text_.size()) return traits_type::eof();
+    const std::size_t n = std::min<std::size_t>(7, text_.size() - position_);
+    char* begin = text_.data() + position_;
+    setg(begin, begin, begin + n);
+    position_ += n;
+    return traits_type::to_int_type(*begin);
+  }
+
+ private:
+  std::string text_;
+  std::size_t position_ = 0;
+};
+
+TEST(BlackboxCsv, ReadsAStreamThatCannotSeekLikeAFile) {
+  std::string csv = std::string(kDecodeHeader);
+  for (int i = 0; i < 3000; ++i) csv += DecodeRow(4 * i, 1000000L + 500L * i, 160 + i % 700, 300 + i % 50);
+  TrickleBuffer buffer(csv);
+  std::istream pipe(&buffer);
+  const Topic piped = ReadBlackboxCsvTopic(pipe, "-");
+  const Topic seekable = TopicOf(csv);
+  ASSERT_EQ(piped.time_s.size(), 3000u);
+  EXPECT_EQ(piped.time_s, seekable.time_s);
+  EXPECT_EQ(*piped.Column("motor[2]"), *seekable.Column("motor[2]"));
+  EXPECT_EQ(*piped.Column("eRPM[3]"), *seekable.Column("eRPM[3]"));
+}
+
+TEST(BlackboxCsv, ParsesEveryNumberCellToTheCorrectlyRoundedDouble) {
+  // The reader's own digit loop (plain decimals up to 15 digits) and std::from_chars (the rest) against strtod.
+  const std::vector<std::string> cells = {
+      "0.1",   "0.00523599", "-1.48441", "9.39006",  "-0.000861326", "123456789012345", "1234567890123456789",
+      "1e-3",  "+5",         "-0",       ".5",       "5.",           "0.30000000000000004", "2.2250738585072014e-308",
+      "1983",  "-2048",      "1.7976931348623157e308", "4.9e-324", "999999999999999.9", "0.000000000000000001"};
+  std::string csv = "time_us,value\n";
+  for (std::size_t i = 0; i < cells.size(); ++i) csv += std::to_string(i) + ", " + cells[i] + " \n";
+  const Topic topic = TopicOf(csv);
+  const std::vector<double>& values = *topic.Column("value");
+  ASSERT_EQ(values.size(), cells.size());
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const double expected = std::strtod(cells[i].c_str(), nullptr);
+    EXPECT_EQ(std::memcmp(&values[i], &expected, sizeof expected), 0) << cells[i] << " read as " << values[i];
+  }
+}
+
 // ----------------------------------------------------------------------------------------- bad inputs
 
 TEST(BlackboxCsv, NonNumberInANumericColumnIsOneLineWithItsLineNumber) {
@@ -429,6 +483,12 @@ TEST(BlackboxCsv, MalformedHeadersAndQuotesAreOneLineErrors) {
   EXPECT_EQ(ErrorOf("motor[0],motor[1],gyro\n1,2,3\n"),
             "f.csv:1: expected a header line of field names with time (us), time, time_us or time_s, found "
             "\"motor[0],motor[1],gyro\"");
+  EXPECT_EQ(ErrorOf("motor[0],motor[1]\n1,2\n"),
+            "f.csv:1: expected a header line of field names with time (us), time, time_us or time_s, found "
+            "\"motor[0],motor[1]\"");
+  EXPECT_EQ(ErrorOf("H motorOutput 48 2047\ntime_us,motor[0]\n"),
+            "f.csv:1: expected a header line of field names with time (us), time, time_us or time_s, found "
+            "\"H motorOutput 48 2047\"");
   EXPECT_EQ(ErrorOf("time_us,\"motor[0]\n"),
             "f.csv:1: expected a header of comma-separated names, found \"time_us,\"motor[0]\"");
   EXPECT_EQ(ErrorOf("time_us,motor[0]\n1000,\"100\n"),
