@@ -442,8 +442,11 @@ class BlackboxCsvParser {
           truncated_cells_ = cells;
           return false;
         }
-        std::fill(values.begin() + static_cast<std::ptrdiff_t>(cells), values.end(), kNaN);
-        if (short_rows_++ == 0) first_short_row_line_ = line.number;
+        // Refused rather than NaN-filled: a 2-byte row would otherwise claim 8 bytes for every column.
+        Fail(file_name_, line.number,
+             std::to_string(header_.fields.size()) + " cells (as in the header on line " +
+                 std::to_string(header_.line_number) + ")",
+             std::to_string(cells) + " cells");
       }
       time_raw = values[header_.time_column];
       CheckTime(line.number, time_raw);
@@ -452,14 +455,10 @@ class BlackboxCsvParser {
     return false;
   }
 
-  /// The reader's warnings: header oddities, short rows, a cut last row.
+  /// The reader's warnings: header oddities, a cut last row.
   std::vector<std::string> Warnings() const {
     std::vector<std::string> warnings = header_.warnings;
     const std::string where = std::string(file_name_) + ":";
-    if (short_rows_ > 0) {
-      warnings.push_back(where + std::to_string(first_short_row_line_) + ": " + std::to_string(short_rows_) +
-                         " row(s) have fewer cells than the header; the missing cells read as NaN");
-    }
     if (truncated_at_byte_) {
       warnings.push_back(where + std::to_string(truncated_line_) + ": the file stops inside its last row (" +
                          std::to_string(truncated_cells_) + " of " + std::to_string(header_.fields.size()) +
@@ -595,7 +594,6 @@ class BlackboxCsvParser {
   Header header_;
   std::map<std::string, std::string> preamble_;
   std::int64_t comment_lines_ = 0;
-  std::int64_t short_rows_ = 0, first_short_row_line_ = 0;
   bool have_previous_time_ = false;
   double previous_time_raw_ = 0.0;
   std::int64_t previous_time_line_ = 0;

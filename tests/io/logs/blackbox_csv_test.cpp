@@ -364,13 +364,20 @@ TEST(BlackboxCsv, HandlesCrlfBomQuotedNamesTrailingEmptyColumnAndCommentLines) {
   EXPECT_EQ((*topic.Column("a \"quoted\" name"))[2], 3.5);
 }
 
-TEST(BlackboxCsv, ShortRowsReadAsNaNWithOneWarning) {
-  const LogSummary summary = SummaryOf("time_us,motor[0],motor[1]\n1000,100,101\n2000,102\n3000\n4000,1,2\n");
-  EXPECT_EQ(summary.topics[0].rows, 4);
-  ASSERT_EQ(summary.warnings.size(), 1u);
-  EXPECT_EQ(summary.warnings[0].rfind("f.csv:3: 2 row(s) have fewer cells", 0), 0u) << summary.warnings[0];
-  const Topic topic = TopicOf("time_us,motor[0],motor[1]\n1000,100,101\n2000,102\n");
-  EXPECT_TRUE(std::isnan((*topic.Column("motor[1]"))[1]));
+TEST(BlackboxCsv, AnIntervalOverFiveMediansIsADropout) {
+  std::string csv = "loopIteration, time (us), motor[0]\n";
+  long time_us = 5000000;
+  for (int i = 0; i < 40; ++i) {
+    csv += std::to_string(i) + ", " + std::to_string(time_us) + ", 200\n";
+    time_us += i == 19 ? 60000 : 2000;  // 60 ms hole after row 19
+  }
+  const LogSummary summary = SummaryOf(csv);
+  EXPECT_EQ(summary.info.at("sample_interval_median_s"), "0.002");
+  EXPECT_EQ(summary.info.at("sample_rate_hz"), "500");
+  ASSERT_EQ(summary.dropouts.size(), 1u);
+  EXPECT_DOUBLE_EQ(summary.dropouts[0].time_s, 5.038);
+  EXPECT_DOUBLE_EQ(summary.dropouts[0].duration_s, 0.06);
+  EXPECT_DOUBLE_EQ(summary.end_time_s, 5.0 + (38 * 2000 + 60000) * 1e-6);
 }
 
 TEST(BlackboxCsv, FileCutInsideItsLastRowReadsTheRowsBefore) {
@@ -468,6 +475,14 @@ TEST(BlackboxCsv, TimeGoingBackIsOneLineWithItsLineNumber) {
             "f.csv:4: expected \"time (us)\" >= 2500 (as on line 3; time does not go back), found 2400");
   EXPECT_EQ(ErrorOf("time_us,motor[0]\n1000,100\n,100\n"),
             "f.csv:3: expected a time in column \"time_us\", found an empty cell");
+}
+
+TEST(BlackboxCsv, RowWithFewerCellsThanTheHeaderIsOneLineWithItsLineNumber) {
+  // Empty cells are NaN, but a row that drops its commas is malformed (and would let a 2-byte row claim
+  // 8 bytes per column); only a last row cut by the end of the file is forgiven.
+  EXPECT_EQ(ErrorOf("time_us,motor[0],motor[1]\n1000,100,101\n2000,102\n3000,1,2\n"),
+            "f.csv:3: expected 3 cells (as in the header on line 1), found 2 cells");
+  EXPECT_TRUE(std::isnan((*TopicOf("time_us,motor[0],motor[1]\n1000,,\n").Column("motor[1]"))[0]));
 }
 
 TEST(BlackboxCsv, RowWithMoreCellsThanTheHeaderIsOneLineWithItsLineNumber) {
