@@ -834,8 +834,11 @@ std::string CommandUnitFromColumns(const TopicInfo& info, const std::map<int, st
                                    : "the reader gave the command columns the unit " + *units.begin();
     return dshot ? "dshot" : "pwm_us";
   }
-  if (std::all_of(columns.begin(), columns.end(),
-                  [&](const auto& c) { return EndsWith(info.fields[c.second], "_us") || EndsWith(info.fields[c.second], "_pwm"); })) {
+  const auto named_pwm = [&](const auto& column) {
+    const std::string& name = info.fields[column.second];
+    return EndsWith(name, "_us") || EndsWith(name, "_pwm");
+  };
+  if (std::all_of(columns.begin(), columns.end(), named_pwm)) {
     why = "the command column names end in _us/_pwm";
     return "pwm_us";
   }
