@@ -23,7 +23,7 @@ target_include_directories(quadtune_tests PRIVATE "${PROJECT_SOURCE_DIR}")
 # Reference data beside the checkout (tests that need it skip when it is absent; see test_data.hpp).
 target_compile_definitions(quadtune_tests PRIVATE QUADTUNE_SHARED_DIR="${QUADTUNE_SHARED_DIR}"
                                                   QUADTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-quadtune_warnings(quadtune_tests)
+quadtune_text_warnings(quadtune_tests)
 
 gtest_discover_tests(quadtune_tests DISCOVERY_TIMEOUT 60)
 
