@@ -1,6 +1,7 @@
 #include "app/cli.hpp"
 
 #include <exception>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -8,7 +9,9 @@
 #include "io/config_paths.hpp"
 #include "app/export_command.hpp"
 #include "app/identify_command.hpp"
+#include "app/log_command.hpp"
 #include "io/input_error.hpp"
+#include "io/logs/flight_log.hpp"
 #include "app/simulate_command.hpp"
 #include "app/tune_command.hpp"
 
@@ -27,6 +30,7 @@ constexpr Command kCommands[] = {
     {"compare", "the paper's experiments for pid, cascade and dclipid beside the paper's numbers (--tune: tuned first)", true},
     {"identify", "fit motor/ESC lag and delay from a thrust-stand or flight log (Ceres)", true},
     {"export", "write gains as a PX4, ArduPilot, Betaflight or C parameter file", true},
+    {"log", "look into a flight log (PX4 ULog, ArduPilot DataFlash, blackbox CSV): info, csv, params, airframe", true},
 };
 
 std::string GeneralHelp() {
@@ -71,19 +75,23 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (command == "identify") return RunIdentify(rest, out, err);
     if (command == "export") return RunExport(rest, out, err);
     if (command == "compare") return RunCompare(rest, out, err);
+    if (command == "log") return RunLog(rest, std::cin, out, err);
     for (const Command& c : kCommands) {
       if (command == c.name) {
         err << "quadtune " << command << ": not available yet (" << c.summary << "); available now: simulate, tune, compare, identify\n";
         return kExitUsage;
       }
     }
-    throw UsageError("expected a command (simulate, tune, compare, identify, export), found " + Quoted(command));
+    throw UsageError("expected a command (simulate, tune, compare, identify, export, log), found " + Quoted(command));
   } catch (const UsageError& e) {
     err << "quadtune " << (command.starts_with("-") ? "" : command + " ") << "usage: " << e.what() << " (see quadtune "
-        << (command == "simulate" || command == "tune" || command == "compare" || command == "identify" || command == "export" ? command + " " : "") << "--help)\n";
+        << (command == "simulate" || command == "tune" || command == "compare" || command == "identify" || command == "export" || command == "log" ? command + " " : "") << "--help)\n";
     return kExitUsage;
   } catch (const InputError& e) {
     err << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const logs::LogFormatError& e) {
+    err << OneLine(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     err << "quadtune " << command << ": error: " << OneLine(e.what()) << "\n";

@@ -21,6 +21,7 @@
 #include "firmware/px4_form.hpp"
 #include "io/gains_file.hpp"
 #include "io/input_error.hpp"
+#include "io/logs/log_file.hpp"
 #include "io/output_file.hpp"
 #include "core/velocity_loop.hpp"
 
@@ -43,8 +44,10 @@ po::options_description Options() {
       ("out", po::value<std::string>()->value_name("FILE"),
        "write the parameter file here (atomically); without it the file goes to standard output.")
       ("current", po::value<std::string>()->value_name("FILE"),
-       "the vehicle's parameters saved in that firmware's format (px4: .params or param set lines; ardupilot: "
-       ".param/.parm; betaflight: diff or dump; c: a header from this command): print a diff, flag every "
+       "the vehicle's parameters: saved in that firmware's format (px4: .params, or param set lines such as a "
+       "PX4 airframe file, whose shell lines are skipped; ardupilot: .param/.parm; betaflight: diff or dump; c: a "
+       "header from this command) or a flight log that records them (px4: a ULog .ulg; ardupilot: a DataFlash "
+       ".bin; the values at the end of the log): print a diff, flag every "
        "change over 30 % (apply those in stages), and write the current values as FILE's rollback next to "
        "--out (x.params -> x.rollback.params). Needs --out.")
       ("clamp", po::bool_switch(),
@@ -266,8 +269,21 @@ int RunExport(const std::vector<std::string>& args, std::ostream& out, std::ostr
 
   std::optional<CurrentFile> current;
   if (current_path) {
-    if (format == "px4") current = ReadPx4Current(*current_path);
-    if (format == "ardupilot") current = ReadArduPilotCurrent(*current_path);
+    const logs::LogFormat log_format =
+        std::filesystem::is_regular_file(*current_path) ? logs::DetectLogFileFormat(*current_path) : logs::LogFormat::kUnknown;
+    const bool ulog = log_format == logs::LogFormat::kUlog, dataflash = log_format == logs::LogFormat::kDataflash;
+    if ((ulog && format != "px4") || (dataflash && format != "ardupilot")) {
+      throw MakeInputError(*current_path, 0, "--current",
+                           "parameters of the firmware of --format " + format + " (a ULog goes with px4, a DataFlash "
+                           "log with ardupilot)",
+                           ulog ? "a PX4 ULog" : "an ArduPilot DataFlash log");
+    }
+    if (ulog || dataflash) {
+      current = ReadCurrentFromLog(*current_path);
+    } else if (format == "px4") {
+      current = ReadPx4Current(*current_path);
+    }
+    if (format == "ardupilot" && !dataflash) current = ReadArduPilotCurrent(*current_path);
     if (format == "betaflight") current = ReadBetaflightCurrent(*current_path, profile);
     if (format == "c") current = ReadCCurrent(*current_path);
     if (format == "px4" && current->vehicle_id) {
@@ -313,6 +329,10 @@ int RunExport(const std::vector<std::string>& args, std::ostream& out, std::ostr
       << "from:     gains " << gains_path.string() << " (" << source.family << "), airframe " << airframe_path.string()
       << " ('" << airframe.airframe.name << "')\n";
   if (current) {
+    if (current->skipped_lines > 0) {
+      err << "export: note: " << current->skipped_lines << " lines of " << current_path->string()
+          << " set no parameter (shell lines of an airframe file) and were skipped\n";
+    }
     out << DiffText(Diff(e.plan, *current), *current_path, e.plan.firmware);
     out << "rollback: " << rollback_file->path().string() << " (the current values of " << rollback->parameters.size()
         << " of the " << e.plan.parameters.size() << " parameters)\n";

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/input_error.hpp"
+#include "io/logs/log_file.hpp"
 
 namespace quadtune {
 
@@ -182,6 +183,23 @@ std::filesystem::path RollbackPath(const std::filesystem::path& out) {
   std::filesystem::path p = out;
   p.replace_filename(out.stem().string() + ".rollback" + out.extension().string());
   return p;
+}
+
+}  // namespace quadtune
+
+namespace quadtune {
+
+CurrentFile ReadCurrentFromLog(const std::filesystem::path& path) {
+  const logs::LogSummary summary = logs::ReadLogSummary(path);
+  CurrentFile file;
+  file.path = path;
+  file.source = summary.format == "ulog" ? "ULog" : summary.format == "dataflash" ? "DataFlash log" : summary.format;
+  for (const logs::Parameter& p : summary.parameters) file.Add(p.name, p.value, 0);
+  for (const logs::ParameterChange& c : summary.parameter_changes) file.Add(c.name, c.value, 0);
+  if (file.parameters.empty()) {
+    throw MakeInputError(path, 0, "", "a flight log that records the vehicle's parameters", "no parameters in it");
+  }
+  return file;
 }
 
 }  // namespace quadtune

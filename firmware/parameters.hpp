@@ -64,6 +64,8 @@ struct CurrentFile {
   std::vector<CurrentParameter> parameters;
   std::map<std::string, std::size_t, std::less<>> index;  ///< name → position (the last one wins)
   std::optional<int> vehicle_id, component_id;            ///< PX4/QGC .params only
+  int skipped_lines = 0;  ///< lines that set no parameter (a PX4 airframe file's shell lines)
+  std::string source = "parameter file";  ///< or "ULog", "DataFlash log": where the values come from
   void Add(std::string name, double value, int line);
   [[nodiscard]] const CurrentParameter* Find(const std::string& name) const;
 };
@@ -93,5 +95,14 @@ std::filesystem::path RollbackPath(const std::filesystem::path& out);
 std::string Float32Text(double value);
 /// A number for comments and messages: up to 6 significant digits.
 std::string Short(double value);
+
+}  // namespace quadtune
+
+namespace quadtune {
+
+/// The parameters a flight log (PX4 ULog, ArduPilot DataFlash) records, as the vehicle flew them at
+/// the end of the log (start values with the changes made during it): what `export --current` diffs
+/// against. Throws InputError naming the file when it is not such a log or holds no parameters.
+CurrentFile ReadCurrentFromLog(const std::filesystem::path& path);
 
 }  // namespace quadtune

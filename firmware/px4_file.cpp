@@ -107,8 +107,9 @@ CurrentFile ReadPx4Current(const std::filesystem::path& path) {
       file.Add(f[2], *value, n);
       continue;
     }
-    const std::vector<std::string> w = Words(line);
+    std::vector<std::string> w = Words(line);
     if (w.size() >= 2 && w[0] == "param" && (w[1] == "set" || w[1] == "set-default")) {
+      if (w.size() == 5 && w[1] == "set-default" && w[2] == "-s") w.erase(w.begin() + 2);  // -s: also the system default
       if (w.size() != 4) {
         throw MakeInputError(path, n, "", "'param set NAME VALUE'", Quoted(line.substr(first)));
       }
@@ -118,9 +119,9 @@ CurrentFile ReadPx4Current(const std::filesystem::path& path) {
       file.Add(w[2], *value, n);
       continue;
     }
-    throw MakeInputError(path, n, "",
-                         "a QGroundControl .params row (5 TAB-separated fields) or 'param set NAME VALUE'",
-                         Quoted(line.substr(first)));
+    // A PX4 airframe file or etc/config.txt: its shell lines (". ${R}etc/init.d/rc.mc_defaults",
+    // "set VEHICLE_TYPE mc", if/fi) are not parameters and are skipped.
+    ++file.skipped_lines;
   }
   if (file.parameters.empty()) {
     throw MakeInputError(path, 0, "", "a PX4 parameter file saved from the vehicle (.params rows or param set lines)",

@@ -8,6 +8,9 @@
 #include <sstream>
 
 #include "io/input_error.hpp"
+#include "io/log_motors.hpp"
+#include "io/logs/blackbox_csv.hpp"
+#include "io/logs/log_file.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -284,11 +287,55 @@ std::string ThrottleMappingText(const std::string& unit) {
   return "throttle = command (normalised 0..1)";
 }
 
-MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& request) {
-  CheckUnit("--format", request.format, {"auto", "rcbenchmark", "csv"});
+namespace {
+
+/// A blackbox CSV's time, motor and rotor-speed columns filled into `request` where it names none.
+MotorLogRequest WithBlackboxColumns(const std::filesystem::path& path, MotorLogRequest request,
+                                    std::vector<std::string>& notes) {
+  std::ifstream in(path, std::ios::binary);
+  const logs::LogSummary summary = logs::ReadBlackboxCsvSummary(in, path.string());
+  const logs::TopicInfo& info = summary.topics.front();
+  const logs::BlackboxMotorColumns columns = logs::FindBlackboxMotorColumns(info, nullptr);
+  const auto has = [&](const std::string& name) {
+    return std::find(info.fields.begin(), info.fields.end(), name) != info.fields.end();
+  };
+  if (request.time_column.empty()) request.time_column = has("time_s") ? "time_s" : has("time_us") ? "time_us" : "time (us)";
+  if (request.command_columns.empty()) request.command_columns = columns.command;
+  if (request.speed_columns.empty()) request.speed_columns = columns.speed;
+  if (request.command_unit.empty() && !columns.command_unit.empty()) request.command_unit = columns.command_unit;
+  if (request.speed_unit.empty() && columns.speed_unit == "erpm_div100") request.speed_unit = "erpm100";
+  if (request.speed_unit.empty() && !columns.speed_unit.empty()) request.speed_unit = columns.speed_unit;
+  for (const std::string& note : columns.notes) notes.push_back("blackbox: " + note);
+  return request;
+}
+
+}  // namespace
+
+MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& original_request) {
+  CheckUnit("--format", original_request.format, {"auto", "rcbenchmark", "csv", "ulog", "dataflash", "blackbox"});
+  logs::LogFormat flight_log = logs::LogFormat::kUnknown;
+  if (original_request.format != "csv" && original_request.format != "rcbenchmark" && std::filesystem::is_regular_file(path)) {
+    flight_log = logs::DetectLogFileFormat(path);
+  }
+  const auto expected = [&](const char* format, logs::LogFormat wanted) {
+    if (original_request.format == format && flight_log != wanted) {
+      throw MakeInputError(path, 0, "--format " + std::string(format), "a " + std::string(format) + " log",
+                           "a file of another kind (" + std::string(logs::LogFormatName(flight_log)) + ")");
+    }
+  };
+  expected("ulog", logs::LogFormat::kUlog);
+  expected("dataflash", logs::LogFormat::kDataflash);
+  expected("blackbox", logs::LogFormat::kBlackboxCsv);
+  if (flight_log == logs::LogFormat::kUlog || flight_log == logs::LogFormat::kDataflash) {
+    return ReadFlightLogMotors(path, flight_log, original_request);
+  }
+  std::vector<std::string> blackbox_notes;
+  const MotorLogRequest request = flight_log == logs::LogFormat::kBlackboxCsv
+                                      ? WithBlackboxColumns(path, original_request, blackbox_notes)
+                                      : original_request;
   CheckUnit("--time-unit", request.time_unit, {"s", "ms", "us"});
   CheckUnit("--command-unit", request.command_unit, {"pwm_us", "dshot", "normalized"});
-  CheckUnit("--speed-unit", request.speed_unit, {"rpm", "rad_s", "erpm"});
+  CheckUnit("--speed-unit", request.speed_unit, {"rpm", "rad_s", "erpm", "erpm100"});
   if (!request.command_columns.empty() && !request.speed_columns.empty() &&
       request.command_columns.size() != request.speed_columns.size()) {
     throw UsageError("--command and --speed: expected one speed column per command column, found " +
@@ -312,7 +359,14 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
                          "an RCbenchmark/Tyto export (columns 'Time (s)', 'ESC signal', 'Motor Optical Speed (...)')",
                          "the columns " + ColumnList(t));
   }
-  if (request.format == "csv" || (request.format == "auto" && !rcbenchmark)) {
+  log.notes = blackbox_notes;
+  if (flight_log == logs::LogFormat::kBlackboxCsv) {
+    log.format = "blackbox-csv";
+    if (request.command_columns.empty() || request.speed_columns.empty()) {
+      throw MakeInputError(path, t.header_line, "", "a blackbox CSV with motor[i] and eRPM[i] (or omega) columns",
+                           "the columns " + ColumnList(t));
+    }
+  } else if (request.format == "csv" || (request.format == "auto" && !rcbenchmark)) {
     log.format = "csv";
     if (request.time_column.empty() || request.command_columns.empty() || request.speed_columns.empty()) {
       if (request.format == "auto") {
@@ -387,8 +441,9 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
       log.notes.push_back("speed unit: none in the header " + Quoted(t.header[speeds[0]]) + ", assumed rad/s (--speed-unit)");
     }
   }
-  if (log.speed_unit == "erpm" && request.poles <= 0) {
-    throw UsageError("--speed-unit erpm: expected --poles N (the motor's magnet count, e.g. 14), found none");
+  if ((log.speed_unit == "erpm" || log.speed_unit == "erpm100") && request.poles <= 0) {
+    throw UsageError("--speed-unit " + log.speed_unit +
+                     ": expected --poles N (the motor's magnet count, Betaflight motor_poles, e.g. 14), found none");
   }
   if (request.poles < 0 || request.poles % 2 != 0) {
     throw UsageError("--poles: expected a positive even magnet count, found " + std::to_string(request.poles));
@@ -463,7 +518,9 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
 
   const double speed_scale = log.speed_unit == "rpm"    ? 2.0 * std::numbers::pi / 60.0
                              : log.speed_unit == "erpm" ? 2.0 * std::numbers::pi / 60.0 / (request.poles / 2)
-                                                        : 1.0;
+                             : log.speed_unit == "erpm100"
+                                 ? logs::BlackboxErpmFieldToRadPerSecond(1.0, request.poles)
+                                 : 1.0;
   for (std::size_t m = 0; m < commands.size(); ++m) {
     MotorChannel channel;
     channel.name = t.header[speeds[m]];
