@@ -34,10 +34,14 @@ std::string Format(const char* format, auto... values) {
 po::options_description Options() {
   po::options_description d("Options", 110, 60);
   d.add_options()
-      ("log", po::value<std::string>()->value_name("LOG.csv"), "the log (required): a CSV file.")
+      ("log", po::value<std::string>()->value_name("LOG"),
+       "the log (required): a thrust-stand or any CSV, a Betaflight blackbox CSV, a PX4 ULog (.ulg) or an "
+       "ArduPilot DataFlash log (.bin).")
       ("format", po::value<std::string>()->value_name("F")->default_value("auto"),
-       "auto | rcbenchmark | csv. auto recognises an RCbenchmark/Tyto thrust-stand export by its header "
-       "('Time (s)', 'ESC signal', 'Motor Optical Speed (rad/s)'); anything else needs --time, --command, --speed.")
+       "auto | rcbenchmark | csv | blackbox | ulog | dataflash. auto recognises a ULog or DataFlash log by its "
+       "first bytes (motor commands and rotor speeds found by their topics), a blackbox CSV by its header "
+       "(motor[i] against eRPM[i] or omega), an RCbenchmark/Tyto thrust-stand export by its header ('Time (s)', "
+       "'ESC signal', 'Motor Optical Speed (rad/s)'); any other CSV needs --time, --command, --speed.")
       ("time", po::value<std::string>()->value_name("COL"), "time column (header name).")
       ("command", po::value<std::vector<std::string>>()->value_name("COL")->composing(),
        "command column(s), one per motor: repeat the option or give a comma list (motor[0],motor[1]).")
@@ -417,7 +421,8 @@ std::string IdentifyHelp() {
        "with G the throttle in [0, 1]. Gives T_m, the delay and the throttle map k, p with 95 % intervals, and\n"
        "writes the motor section of an airframe file.\n\n"
        "Usage:\n"
-       "  quadtune identify --log LOG.csv [--format auto|rcbenchmark|csv] [--time COL --command COL --speed COL ...]\n"
+       "  quadtune identify --log LOG [--format auto|rcbenchmark|csv|blackbox|ulog|dataflash]\n"
+       "                    [--time COL --command COL --speed COL ...]\n"
        "                    [--motor N] [--start S] [--end S] [--out DIR] [--json] [--force]\n\n"
     << Options()
     << "\nCommand units, mapped onto the throttle G in [0, 1] of the model:\n"
@@ -425,7 +430,13 @@ std::string IdentifyHelp() {
        "  dshot       G = (value - 48)/1999     48 = zero throttle, 2047 = full; 0 = disarmed and 1..47 are\n"
        "                                        DShot special commands: the motor is not driven\n"
        "  normalized  G = value                 0..1\n"
-       "Speed units: rad_s; rpm (x 2 pi/60); erpm (electrical RPM: divided by the pole pairs, --poles N / 2).\n"
+       "Speed units: rad_s; rpm (x 2 pi/60); erpm (electrical RPM: divided by the pole pairs, --poles N / 2);\n"
+       "erpm100 (Betaflight's blackbox eRPM[n] field, eRPM/100: blackbox.c, dshot.c; needs --poles).\n"
+       "Flight logs: PX4 ULog actuator_motors.control[i] (else actuator_outputs.output[i] as PWM) against\n"
+       "esc_status.esc[k].esc_rpm (slot k to motor by actuator_function); ArduPilot RCOU.C<n> (n from\n"
+       "SERVO<n>_FUNCTION) against ESC[instance].RPM; the command held onto the speed samples. Rotor speed\n"
+       "logged under 100 Hz cannot resolve the motor lag: the log is refused with its rate and how to log faster\n"
+       "(PX4: SDLOG_PROFILE high rate; ArduPilot and Betaflight: bidirectional DShot telemetry).\n"
        "Time units: s, ms, us. Inside everything is SI: seconds, rad/s, k in rad/s per unit throttle.\n\n"
        "What it does: finds the command steps (changes >= --step-threshold), cuts out the log around each,\n"
        "checks each step's data (samples, sample rate, gaps, excitation, saturation) and LEAVES OUT steps with\n"
@@ -447,13 +458,13 @@ std::string IdentifyHelp() {
        "Examples (from the checkout folder, with ../shared beside it):\n"
        "  quadtune identify --log ../shared/data/motor-logs/SO_V5_TimeConstant_Test_2023-12-16_130840.csv \\\n"
        "                    --out id-so-v5\n"
-       "  quadtune identify --log ../shared/data/motor-logs/LOG00258_motors_extract.csv --time time_s \\\n"
-       "                    --command 'motor[0],motor[1],motor[2],motor[3]' --command-unit dshot \\\n"
-       "                    --speed 'omegaUnfiltered[0],omegaUnfiltered[1],omegaUnfiltered[2],omegaUnfiltered[3]' \\\n"
-       "                    --speed-unit rad_s --start 1.4 --end 2.1 --out id-log258 --json\n"
+       "  quadtune identify --log ../shared/data/motor-logs/LOG00258_motors_extract.csv --start 1.4 --end 2.1 \\\n"
+       "                    --out id-log258 --json\n"
+       "  quadtune identify --log ../shared/data/ulog/sample_px4_events.ulg     (refused: ESC telemetry at 4 Hz)\n"
        "The first is a Tyto thrust stand (recognised automatically; its rising steps have logging gaps and are\n"
-       "left out); the second a Betaflight blackbox CSV: --start/--end keep the four motor pulses of the throw\n"
-       "(the last one decays into the first 0.2 s of the closed-loop flight) and leave out the rest of the flight.\n";
+       "left out); the second a Betaflight blackbox CSV (motor[i] and omegaUnfiltered[i] found by their names):\n"
+       "--start/--end keep the four motor pulses of the throw (the last one decays into the first 0.2 s of the\n"
+       "closed-loop flight) and leave out the rest of the flight.\n";
   return h.str();
 }
 

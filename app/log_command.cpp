@@ -1,5 +1,6 @@
 #include "app/log_command.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <istream>
@@ -157,6 +158,15 @@ void InfoJson(std::ostream& out, const logs::LogSummary& s, const std::string& n
   out << "\n";
 }
 
+/// A parameter's value as text: integers exactly, float32 parameters (what ULog and DataFlash store) at
+/// float32 precision, the shortest text that reads back as the same float (0.121, not 0.12099999934).
+std::string ParameterText(double value, bool is_integer) {
+  if (is_integer || value != static_cast<double>(static_cast<float>(value))) return ShortestText(value);
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, static_cast<float>(value));
+  return std::string(text, result.ptr);
+}
+
 /// The parameters as flown at the end of the log: the start values with the changes applied.
 std::vector<logs::Parameter> FinalParameters(const logs::LogSummary& s) {
   std::vector<logs::Parameter> params = s.parameters;
@@ -173,10 +183,15 @@ void PrintParams(std::ostream& out, const logs::LogSummary& s, bool json, const 
   if (json) {
     JsonWriter j(out);
     j.BeginObject().Field("command", "log params").Field("log", name).Key("parameters").BeginObject();
-    for (const logs::Parameter& p : params) j.Field(p.name, p.value);
+    // Numbers as JSON text at the parameter's own precision (float32: its shortest text).
+    const auto number = [&](const std::string& key, double value, bool is_integer) {
+      const std::string text = ParameterText(value, is_integer);
+      if (std::isfinite(value)) j.Key(key).NumberText(text); else j.Key(key).Null();
+    };
+    for (const logs::Parameter& p : params) number(p.name, p.value, p.is_integer);
     j.EndObject().Key("defaults").BeginObject();
     for (const logs::Parameter& p : params) {
-      if (p.default_value) j.Field(p.name, *p.default_value);
+      if (p.default_value) number(p.name, *p.default_value, p.is_integer);
     }
     j.EndObject().Key("changes").BeginArray();
     for (const logs::ParameterChange& c : s.parameter_changes) {
@@ -188,8 +203,8 @@ void PrintParams(std::ostream& out, const logs::LogSummary& s, bool json, const 
   }
   out << "# " << params.size() << " parameters of " << name << " as flown at the end of the log (name value [default])\n";
   for (const logs::Parameter& p : params) {
-    out << p.name << " " << ShortestText(p.value);
-    if (p.default_value && *p.default_value != p.value) out << "  # default " << ShortestText(*p.default_value);
+    out << p.name << " " << ParameterText(p.value, p.is_integer);
+    if (p.default_value && *p.default_value != p.value) out << "  # default " << ParameterText(*p.default_value, p.is_integer);
     out << "\n";
   }
   for (const logs::ParameterChange& c : s.parameter_changes) {

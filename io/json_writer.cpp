@@ -83,6 +83,12 @@ JsonWriter& JsonWriter::Number(double value) {
   return *this;
 }
 
+JsonWriter& JsonWriter::NumberText(std::string_view text) {
+  BeforeValue();
+  out_ << text;
+  return *this;
+}
+
 JsonWriter& JsonWriter::Integer(std::int64_t value) {
   BeforeValue();
   out_ << value;

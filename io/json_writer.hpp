@@ -21,6 +21,8 @@ class JsonWriter {
   JsonWriter& Key(std::string_view key);
   JsonWriter& Number(double value);  ///< shortest round-trip text; NaN and ±inf → null
   JsonWriter& Integer(std::int64_t value);
+  /// A number already formatted as JSON number text (e.g. a float32 at its own precision).
+  JsonWriter& NumberText(std::string_view text);
   JsonWriter& Bool(bool value);
   JsonWriter& String(std::string_view value);
   JsonWriter& Null();

@@ -310,17 +310,17 @@ std::optional<int> MotorCommandIndex(std::string_view name) {
 /// How one time column turns into seconds.
 struct TimeColumnKind {
   int priority = 0;  ///< higher wins; 0 = not a time column
-  double seconds_per_unit = 1.0;
+  double units_per_second = 1.0;  ///< divided by (correctly rounded seconds: 1983 us -> 0.001983 s)
 };
 
 TimeColumnKind TimeColumnOf(std::string_view name, std::string_view unit) {
   if (name == "time") {
-    if (unit == "us" || unit.empty()) return {3, 1e-6};  // no unit: Blackbox Explorer's raw time, in µs
-    if (unit == "ms") return {3, 1e-3};
+    if (unit == "us" || unit.empty()) return {3, 1e6};  // no unit: Blackbox Explorer's raw time, in µs
+    if (unit == "ms") return {3, 1e3};
     if (unit == "s") return {3, 1.0};
     return {};
   }
-  if (name == "time_us") return {2, 1e-6};
+  if (name == "time_us") return {2, 1e6};
   if (name == "time_s") return {1, 1.0};
   return {};
 }
@@ -330,7 +330,7 @@ struct Header {
   std::vector<char> text_column;  ///< a `(flags)` column: text cells read as NaN, not refused
   std::size_t cells_allowed = 0;  ///< fields, plus one for an empty trailing header column
   std::size_t time_column = 0;
-  double seconds_per_time_unit = 1.0;
+  double time_units_per_second = 1.0;
   std::int64_t line_number = 0;
   std::map<std::string, std::string> preamble;
   std::vector<std::string> warnings;
@@ -393,7 +393,7 @@ Header HeaderFromCells(std::vector<std::string> cells, std::int64_t line_number,
     if (time_kind.priority > best_time_priority) {
       best_time_priority = time_kind.priority;
       header.time_column = i;
-      header.seconds_per_time_unit = time_kind.seconds_per_unit;
+      header.time_units_per_second = time_kind.units_per_second;
     }
     if (unit.empty()) unit = UnitFromNameSuffix(name);
     if (unit.empty() && BracketIndex(name, "eRPM")) unit = "eRPM/100";  // Betaflight blackbox.c, see header
@@ -730,17 +730,17 @@ std::string ShortNumber(double value) {
 
 /// The median interval (computed in the column's own unit, so 1983 us stays 0.001983 s), the rate, and
 /// intervals longer than kDropoutIntervalFactor medians.
-void RecordTiming(const std::vector<double>& times_raw, double seconds_per_unit, LogSummary& summary) {
+void RecordTiming(const std::vector<double>& times_raw, double units_per_second, LogSummary& summary) {
   if (times_raw.size() < 2) return;
   std::vector<double> intervals(times_raw.size() - 1);
   for (std::size_t i = 1; i < times_raw.size(); ++i) intervals[i - 1] = times_raw[i] - times_raw[i - 1];
   const double median = Median(intervals);
-  summary.info["sample_interval_median_s"] = ShortNumber(median * seconds_per_unit);
-  if (median > 0.0) summary.info["sample_rate_hz"] = ShortNumber(1.0 / (median * seconds_per_unit));
+  summary.info["sample_interval_median_s"] = ShortNumber(median / units_per_second);
+  if (median > 0.0) summary.info["sample_rate_hz"] = ShortNumber(1.0 / (median / units_per_second));
   if (median <= 0.0) return;
   for (std::size_t i = 0; i < intervals.size(); ++i) {
     if (intervals[i] > kDropoutIntervalFactor * median) {
-      summary.dropouts.push_back({times_raw[i] * seconds_per_unit, intervals[i] * seconds_per_unit});
+      summary.dropouts.push_back({times_raw[i] / units_per_second, intervals[i] / units_per_second});
     }
   }
 }
@@ -891,14 +891,14 @@ LogSummary ReadBlackboxCsvSummary(std::istream& in, std::string_view file_name) 
   }
   topic.rows = static_cast<std::int64_t>(times_raw.size());
   if (!times_raw.empty()) {
-    topic.first_time_s = times_raw.front() * header.seconds_per_time_unit;
-    topic.last_time_s = times_raw.back() * header.seconds_per_time_unit;
+    topic.first_time_s = times_raw.front() / header.time_units_per_second;
+    topic.last_time_s = times_raw.back() / header.time_units_per_second;
   }
   summary.start_time_s = topic.first_time_s;
   summary.end_time_s = topic.last_time_s;
   summary.topics.push_back(std::move(topic));
   summary.info["time_column"] = header.cells_as_written[header.time_column];
-  RecordTiming(times_raw, header.seconds_per_time_unit, summary);
+  RecordTiming(times_raw, header.time_units_per_second, summary);
   if (parser.comment_lines() > 0) summary.info["comment_lines_skipped"] = std::to_string(parser.comment_lines());
   summary.truncated_at_byte = parser.truncated_at_byte();
   for (std::string& warning : parser.Warnings()) summary.warnings.push_back(std::move(warning));
@@ -915,7 +915,7 @@ Topic ReadBlackboxCsvTopic(std::istream& in, std::string_view file_name) {
   std::vector<double> row;
   double time_raw = 0.0;
   while (parser.NextRow(row, time_raw)) {
-    topic.time_s.push_back(time_raw * header.seconds_per_time_unit);
+    topic.time_s.push_back(time_raw / header.time_units_per_second);
     for (std::size_t c = 0; c < row.size(); ++c) topic.columns[c].push_back(row[c]);
     if (topic.time_s.size() == kRowsBeforeReserve && stream_bytes) {
       ReserveForEstimatedRows(parser.bytes_consumed(), *stream_bytes, topic);

@@ -82,7 +82,9 @@ LogFormat DetectLogFormat(std::string_view first_bytes) {
   if (LooksLikeUlog(first_bytes)) return LogFormat::kUlog;
   if (LooksLikeDataflash(first_bytes)) return LogFormat::kDataflash;
   // A CSV's header line may follow preamble lines (blackbox explorer's "key","value" lines): try each
-  // line of what was read.
+  // line of what was read. Text only: a raw blackbox log (.BFL) starts with "H Product:Blackbox" lines
+  // too, then binary frames; it must be decoded (blackbox_decode) first.
+  if (first_bytes.find('\0') != std::string_view::npos) return LogFormat::kUnknown;
   std::size_t start = 0;
   while (start < first_bytes.size()) {
     const std::size_t end = std::min(first_bytes.find('\n', start), first_bytes.size());

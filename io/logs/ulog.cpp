@@ -36,7 +36,8 @@ constexpr std::size_t kMaxMsgIds = std::size_t{1} << 16;      // msg_id is a uin
 constexpr std::size_t kMaxFieldsPerLog = std::size_t{1} << 18;
 constexpr std::uint8_t kIncompatDataAppended = 0x01;         // incompat_flags[0] bit 0
 constexpr std::uint8_t kCompatDefaultParameters = 0x01;      // compat_flags[0] bit 0
-constexpr double kSecondsPerMicrosecond = 1e-6;
+// Divided, not multiplied by 1e-6: the correctly rounded seconds (112574307 us -> 112.574307 s).
+constexpr double kMicrosecondsPerSecond = 1e6;
 constexpr double kSecondsPerMillisecond = 1e-3;
 
 // ---------------------------------------------------------------------------------------------------
@@ -600,7 +601,7 @@ class UlogParser {
     AddSkipWarnings();  // before the topic names move out
     for (const auto& [key, index] : topic_index_) summary_.topics.push_back(FinishedInfo(topics_[index]));
     summary_.parameters = FinishedParameters();
-    summary_.end_time_s = static_cast<double>(latest_timestamp_us_) * kSecondsPerMicrosecond;
+    summary_.end_time_s = static_cast<double>(latest_timestamp_us_) / kMicrosecondsPerSecond;
     return std::move(summary_);
   }
 
@@ -636,7 +637,7 @@ class UlogParser {
                                                         " is newer than 1; read as version 1"));
     }
     latest_timestamp_us_ = LoadLittleEndian<std::uint64_t>(head.data() + 8);
-    summary_.start_time_s = static_cast<double>(latest_timestamp_us_) * kSecondsPerMicrosecond;
+    summary_.start_time_s = static_cast<double>(latest_timestamp_us_) / kMicrosecondsPerSecond;
     input_.Consume(kFileHeaderBytes);
     return true;
   }
@@ -796,7 +797,7 @@ class UlogParser {
     std::string name(key.name);
     if (in_data_section_) {  // "used in the Data section when the parameter value changes"
       summary_.parameter_changes.push_back(
-          {.time_s = static_cast<double>(latest_timestamp_us_) * kSecondsPerMicrosecond,
+          {.time_s = static_cast<double>(latest_timestamp_us_) / kMicrosecondsPerSecond,
            .name = std::move(name), .value = value.value});
     } else {
       Parameter parameter{.name = name, .value = value.value, .default_value = {}, .is_integer = value.is_integer};
@@ -883,7 +884,7 @@ class UlogParser {
     for (std::size_t f = 0; f < layout.leaves.size(); ++f) {
       selected_.columns[f].push_back(DecodeBasic(layout.leaves[f].type, data + layout.leaves[f].offset));
     }
-    selected_.time_s.push_back(static_cast<double>(timestamp_us) * kSecondsPerMicrosecond);
+    selected_.time_s.push_back(static_cast<double>(timestamp_us) / kMicrosecondsPerSecond);
   }
 
   // --- "'L': Logged String Message", "'C': Tagged Logged String Message", "'O': Dropout message"
@@ -891,7 +892,7 @@ class UlogParser {
     PayloadCursor cursor(message, reporter_);
     const std::uint8_t level = cursor.Read<std::uint8_t>("log_level");
     const auto timestamp_us = cursor.Read<std::uint64_t>("timestamp");
-    summary_.messages.push_back({.time_s = static_cast<double>(timestamp_us) * kSecondsPerMicrosecond,
+    summary_.messages.push_back({.time_s = static_cast<double>(timestamp_us) / kMicrosecondsPerSecond,
                                  .level = LogLevel(level), .tag = std::nullopt, .text = std::string(cursor.Rest())});
   }
 
@@ -900,14 +901,14 @@ class UlogParser {
     const std::uint8_t level = cursor.Read<std::uint8_t>("log_level");
     const std::uint16_t tag = cursor.Read<std::uint16_t>("tag");
     const auto timestamp_us = cursor.Read<std::uint64_t>("timestamp");
-    summary_.messages.push_back({.time_s = static_cast<double>(timestamp_us) * kSecondsPerMicrosecond,
+    summary_.messages.push_back({.time_s = static_cast<double>(timestamp_us) / kMicrosecondsPerSecond,
                                  .level = LogLevel(level), .tag = tag, .text = std::string(cursor.Rest())});
   }
 
   void OnDropout(const Message& message) {
     PayloadCursor cursor(message, reporter_);
     const std::uint16_t duration_ms = cursor.Read<std::uint16_t>("duration");
-    summary_.dropouts.push_back({.time_s = static_cast<double>(latest_timestamp_us_) * kSecondsPerMicrosecond,
+    summary_.dropouts.push_back({.time_s = static_cast<double>(latest_timestamp_us_) / kMicrosecondsPerSecond,
                                  .duration_s = duration_ms * kSecondsPerMillisecond});
   }
 
@@ -946,8 +947,8 @@ class UlogParser {
   static TopicInfo FinishedInfo(TopicState& topic) {
     TopicInfo info = std::move(topic.info);
     if (info.rows > 0) {
-      info.first_time_s = static_cast<double>(topic.first_timestamp_us) * kSecondsPerMicrosecond;
-      info.last_time_s = static_cast<double>(topic.last_timestamp_us) * kSecondsPerMicrosecond;
+      info.first_time_s = static_cast<double>(topic.first_timestamp_us) / kMicrosecondsPerSecond;
+      info.last_time_s = static_cast<double>(topic.last_timestamp_us) / kMicrosecondsPerSecond;
     }
     return info;
   }

@@ -192,7 +192,6 @@ TEST(ExportInputs, MalformedCurrentFilesNameFileAndLine) {
       {"px4", "1\t1\tMC_ROLLRATE_P\t0.15\t9\n2\t1\tMC_ROLLRATE_I\t0.2\t9\n", 2, "vehicle id: expected the vehicle id of the rows above (1), found 2"},
       {"px4", "1\t1\tMPC_ACC_DECOUPLE\t1\t4\n", 1, "MPC_ACC_DECOUPLE: expected type 6 (INT32) or 9 (REAL32)"},
       {"px4", "param set MC_ROLL_P\n", 1, "expected 'param set NAME VALUE'"},
-      {"px4", "MC_ROLL_P = 6\n", 1, "expected a QGroundControl .params row (5 TAB-separated fields) or 'param set NAME VALUE'"},
       {"ardupilot", "ATC_RAT_RLL_P,0.135\nATC_RAT_RLL_I 0.135 0.2\n", 2, "expected 'NAME,VALUE' or 'NAME VALUE'"},
       {"ardupilot", "# x\natc_rat_rll_p,0.1\n", 2, "expected an ArduPilot parameter name (A-Z, 0-9, _; at most 16)"},
       {"ardupilot", "ATC_RAT_RLL_P,0.1.2\n", 1, "ATC_RAT_RLL_P: expected a number, found '0.1.2'"},

@@ -88,11 +88,12 @@ TEST(LogCli, ParamsPrintsTheRealValues) {
   QUADTUNE_REQUIRE_SHARED_FILE(std::filesystem::path(bin));
   const auto px4 = Cli({"log", "params", ulog});
   ASSERT_EQ(px4.code, 0) << px4.err;
-  // float32 0.14 printed as the shortest text of the double it widens to.
-  EXPECT_NE(px4.out.find("\nMC_ROLLRATE_P 0.14000000059604645\n"), std::string::npos);
+  // float32 parameters at float32 precision: the shortest text that reads back as the same float.
+  EXPECT_NE(px4.out.find("\nMC_ROLLRATE_P 0.14\n"), std::string::npos);
+  EXPECT_NE(px4.out.find("\nSYS_AUTOSTART 10020\n"), std::string::npos);
   const auto ap = Cli({"log", "params", bin, "--json"});
   ASSERT_EQ(ap.code, 0) << ap.err;
-  EXPECT_NE(ap.out.find("\"ATC_RAT_RLL_P\":0.12099999934434891"), std::string::npos) << ap.out.substr(0, 300);
+  EXPECT_NE(ap.out.find("\"ATC_RAT_RLL_P\":0.121,"), std::string::npos) << ap.out.substr(0, 300);
 }
 
 TEST(LogCli, AirframeDraftTakesTheRotorsFromPx4ControlAllocation) {

@@ -232,10 +232,10 @@ TEST(MotorLogErrors, BadOptionsAreUsageErrors) {
   const auto path = WriteFile(dir / "j.csv", "t,u,w\n0,0.1,100\n0.01,0.5,100\n");
   MotorLogRequest r = Mapped("t", "u", "w");
   r.speed_unit = "erpm";
-  EXPECT_EQ(ErrorOf(path, r), "usage: --speed-unit erpm: expected --poles N (the motor's magnet count, e.g. 14), found none");
+  EXPECT_EQ(ErrorOf(path, r), "usage: --speed-unit erpm: expected --poles N (the motor's magnet count, Betaflight motor_poles, e.g. 14), found none");
   r = Mapped("t", "u", "w");
   r.speed_unit = "furlongs";
-  EXPECT_EQ(ErrorOf(path, r), "usage: --speed-unit: expected rpm|rad_s|erpm, found 'furlongs'");
+  EXPECT_EQ(ErrorOf(path, r), "usage: --speed-unit: expected rpm|rad_s|erpm|erpm100, found 'furlongs'");
   r = Mapped("t", "u", "w");
   r.command_columns = {"u", "u"};
   EXPECT_NE(ErrorOf(path, r).find("usage: --command and --speed: expected one speed column per command column"),

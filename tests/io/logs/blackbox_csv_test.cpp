@@ -377,7 +377,7 @@ TEST(BlackboxCsv, AnIntervalOverFiveMediansIsADropout) {
   ASSERT_EQ(summary.dropouts.size(), 1u);
   EXPECT_DOUBLE_EQ(summary.dropouts[0].time_s, 5.038);
   EXPECT_DOUBLE_EQ(summary.dropouts[0].duration_s, 0.06);
-  EXPECT_DOUBLE_EQ(summary.end_time_s, 5.0 + (38 * 2000 + 60000) * 1e-6);
+  EXPECT_DOUBLE_EQ(summary.end_time_s, 5.0 + (38 * 2000 + 60000) / 1e6);
 }
 
 TEST(BlackboxCsv, FileCutInsideItsLastRowReadsTheRowsBefore) {
@@ -408,7 +408,7 @@ TEST(BlackboxCsv, ReadsRowsAcrossBlockBoundaries) {
     ASSERT_EQ((*topic.Column("motor[0]"))[i], 48 + i % 2000);
     ASSERT_EQ((*topic.Column("gyroADC[0]"))[i], i % 7 + 0.25);
   }
-  EXPECT_DOUBLE_EQ(topic.time_s.back(), (1000000 + 125.0 * (rows - 1)) * 1e-6);
+  EXPECT_DOUBLE_EQ(topic.time_s.back(), (1000000 + 125.0 * (rows - 1)) / 1e6);
 }
 
 /// A stream that cannot seek (like stdin from a pipe) and hands out a few bytes at a time.

@@ -170,7 +170,7 @@ const Parameter* FindParameter(const LogSummary& summary, std::string_view name)
   return nullptr;
 }
 
-double Seconds(std::uint64_t us) { return static_cast<double>(us) * 1e-6; }
+double Seconds(std::uint64_t us) { return static_cast<double>(us) / 1e6; }
 
 // A format with a nested type used before it is defined, arrays, padding in the middle, nested
 // padding and a trailing padding, plus a char array: the cases of "'F': Format Message".
@@ -801,7 +801,7 @@ TEST_P(UlogReferenceFile, ReadsEachTopicWithTheSummarysRowsAndMonotoneTime) {
     for (const auto& column : topic.columns) ASSERT_EQ(column.size(), static_cast<std::size_t>(info.rows));
     ASSERT_EQ(topic.time_s.size(), static_cast<std::size_t>(info.rows));
     for (std::size_t row = 0; row < topic.time_s.size(); ++row) {
-      EXPECT_EQ(topic.time_s[row], topic.columns[0][row] * 1e-6) << info.name << " row " << row;
+      EXPECT_EQ(topic.time_s[row], topic.columns[0][row] / 1e6) << info.name << " row " << row;
     }
     EXPECT_TRUE(std::is_sorted(topic.time_s.begin(), topic.time_s.end())) << info.name;  // spec: monotonic
   }
