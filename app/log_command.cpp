@@ -118,6 +118,15 @@ void PrintInfo(std::ostream& out, const logs::LogSummary& s, const std::string& 
         << OneLine(m.text) << "\n";
   }
   for (const std::string& w : s.warnings) out << "warning: " << w << "\n";
+  const LogAirframeHints hints = AirframeHintsFromLog(s);
+  if (!hints.frame.empty()) out << "airframe: " << hints.frame << ", " << hints.rotors.size() << " rotors\n";
+  if (hints.hover_throttle) {
+    out << "hover throttle: " << ShortestText(static_cast<float>(*hints.hover_throttle)) << " ("
+        << hints.hover_throttle_parameter << ")\n";
+  }
+  for (const auto& [parameter, value] : hints.filter_cutoffs_hz) {
+    out << "filter: " << parameter << " = " << ShortestText(static_cast<float>(value)) << " Hz\n";
+  }
 }
 
 void InfoJson(std::ostream& out, const logs::LogSummary& s, const std::string& name) {
