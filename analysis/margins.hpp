@@ -144,7 +144,7 @@ struct LoopId {
 /// 0.5 s settling (at least 2 periods), 2 periods measured, 2 refinement passes (≈ 13–19 dwells).
 /// Against the full sweep on the paper airframe with the 20 ms / 4 ms motor (bundled cascade, DCLIPID
 /// and PID gains; cascade rate, attitude and position gains scaled ×0.4 … ×3; tuned cascade gains;
-/// MarginsReport.DISABLED_CoarseAgainstFull in tests/cost/margins_test.cpp): on loops with PM 28–66°
+/// tests/analysis/margins_test.cpp CoarseMargins.AgreeWithTheFullSweepOnUsuallyDampedLoops): on loops with PM 28–66°
 /// within 0.1 dB (GM), 0.15° (PM) and 0.06 dB (Ms); on lightly damped loops far beyond usual limits
 /// it is optimistic — rate roll at PM 12° by +0.5° and −0.8 dB Ms, DCLIPID's position x at PM 11.5°
 /// by +2.1° and −1.5 dB Ms (the short settling). ≈ 5–35 ms per rate loop, ≈ 70–200 ms per position

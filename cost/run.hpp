@@ -1,5 +1,5 @@
-// Runs one scenario with one controller and measures it: the unit every front-end command, and later
-// the objective, is built from.
+// Runs one scenario with one controller and measures it: the unit every command and the objective are
+// built from.
 #pragma once
 
 #include <array>

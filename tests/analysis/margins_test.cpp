@@ -547,72 +547,34 @@ TEST(MarginsTest, ANarrowSweepReachesOutForACrossoverBelowIt) {
   EXPECT_THROW(o.Validate(), std::invalid_argument);
 }
 
-// Prints the coarse estimate against the full sweep for the bundled lag gains of the three families
-// and the cascade's scaled by 0.4 … 3 (run with --gtest_also_run_disabled_tests; figures in the
-// CoarseMarginOptions comment).
-TEST(MarginsReport, DISABLED_CoarseAgainstFull) {
+// The objective's coarse margin estimate against the full sweep (what CoarseMarginOptions promises):
+// on the paper airframe with the 20 ms / 4 ms motor, for the bundled gains of the three families and
+// the cascade's rate gains doubled, on every loop whose full-sweep phase margin is in 28-66 deg the
+// coarse figures are within 0.1 dB (GM), 0.15 deg (PM) and 0.06 dB (Ms) of the full sweep's.
+TEST(CoarseMargins, AgreeWithTheFullSweepOnUsuallyDampedLoops) {
   const Airframe airframe = test::PaperAirframe(0.02, 0.004);
   std::vector<std::pair<std::string, ControllerParams>> sets;
   for (const char* family : {"cascade", "dclipid", "pid"}) sets.emplace_back(family, DefaultParams(family));
-  for (const double k : {0.5, 2.0, 3.0}) {
-    CascadeParams c;
-    c.rate_roll.kp *= k;
-    c.rate_roll.ki *= k;
-    sets.emplace_back("cascade rate x" + std::to_string(k), c);
-  }
-  for (const double k : {0.4, 2.0}) {
-    CascadeParams c;
-    c.attitude_p_1_s.x() *= k;
-    c.position_p_1_s.x() *= k;
-    sets.emplace_back("cascade attitude+position x" + std::to_string(k), c);
-  }
-  double worst[2][3] = {};
+  CascadeParams faster_rate;
+  faster_rate.rate_roll.kp *= 2.0;
+  faster_rate.rate_roll.ki *= 2.0;
+  sets.emplace_back("cascade rate x2", faster_rate);
+  int compared = 0;
   for (const auto& [name, params] : sets) {
     for (const LoopId loop : {LoopId{LoopId::Kind::kRate, 0}, LoopId{LoopId::Kind::kPosition, 0}}) {
-      const auto t0 = std::chrono::steady_clock::now();
       const LoopMargins full = MeasureLoopMargins(airframe, params, loop, FullMarginOptions(params, 1000.0));
-      const auto t1 = std::chrono::steady_clock::now();
       const LoopMargins coarse = MeasureLoopMargins(airframe, params, loop, CoarseMarginOptions(params, 1000.0));
-      const auto t2 = std::chrono::steady_clock::now();
-      auto d = [](double a, double b) { return std::isinf(a) && a == b ? 0.0 : a - b; };
-      const double dg = d(coarse.gain_margin_db, full.gain_margin_db), dp = d(coarse.phase_margin_deg, full.phase_margin_deg),
-                   dm = d(coarse.peak_sensitivity_db, full.peak_sensitivity_db);
-      std::printf("%-32s %-11s full %s (%zu dwells, %.2f s)\n%44s coarse %s (%zu dwells, %.3f s)\n%44s dGM %+.2f dB, dPM %+.2f deg, dMs %+.2f dB\n",
-                  name.c_str(), full.loop.c_str(), full.BriefReport().c_str(), full.response.size(),
-                  std::chrono::duration<double>(t1 - t0).count(), "", coarse.BriefReport().c_str(),
-                  coarse.response.size(), std::chrono::duration<double>(t2 - t1).count(), "", dg, dp, dm);
-      if (full.valid && coarse.valid) {
-        const int k = loop.kind == LoopId::Kind::kRate ? 0 : 1;
-        worst[k][0] = std::max(worst[k][0], std::fabs(dg));
-        worst[k][1] = std::max(worst[k][1], std::fabs(dp));
-        worst[k][2] = std::max(worst[k][2], std::fabs(dm));
-      }
+      if (!full.valid || full.phase_margin_deg < 28.0 || full.phase_margin_deg > 66.0) continue;
+      ASSERT_TRUE(coarse.valid) << name << " " << full.loop << ": " << coarse.note;
+      ++compared;
+      const auto difference = [](double a, double b) { return std::isinf(a) && a == b ? 0.0 : a - b; };
+      EXPECT_LE(std::fabs(difference(coarse.gain_margin_db, full.gain_margin_db)), 0.1) << name << " " << full.loop;
+      EXPECT_LE(std::fabs(difference(coarse.phase_margin_deg, full.phase_margin_deg)), 0.15) << name << " " << full.loop;
+      EXPECT_LE(std::fabs(difference(coarse.peak_sensitivity_db, full.peak_sensitivity_db)), 0.06)
+          << name << " " << full.loop;
     }
   }
-  for (int k = 0; k < 2; ++k) {
-    std::printf("%s loops: worst |dGM| %.2f dB, |dPM| %.2f deg, |dMs| %.2f dB\n", k == 0 ? "rate" : "position",
-                worst[k][0], worst[k][1], worst[k][2]);
-  }
-}
-
-// Prints the margins of the bundled default gains (run with --gtest_also_run_disabled_tests).
-TEST(MarginsReport, DISABLED_BundledGains) {
-  for (const auto& [tm, tau] : {std::pair{0.0, 0.0}, std::pair{0.02, 0.004}}) {
-    const Airframe airframe = test::PaperAirframe(tm, tau);
-    for (const char* family : {"cascade", "dclipid", "pid"}) {
-      const auto start = std::chrono::steady_clock::now();
-      const LoopMargins rate = MeasureRateLoopMargins(airframe, DefaultParams(family), 0);
-      const auto mid = std::chrono::steady_clock::now();
-      const LoopMargins position = MeasurePositionLoopMargins(airframe, DefaultParams(family), 0);
-      const auto end = std::chrono::steady_clock::now();
-      std::printf("T_m %.3f s, tau %.3f s, %s\n  %s  (%.2f s)\n  %s  (%.2f s)\n", tm, tau, family,
-                  rate.BriefReport().c_str(), std::chrono::duration<double>(mid - start).count(),
-                  position.BriefReport().c_str(), std::chrono::duration<double>(end - mid).count());
-      for (const LoopMargins* m : {&rate, &position}) {
-        for (const std::string& w : m->warnings) std::printf("    %s: %s\n", m->loop.c_str(), w.c_str());
-      }
-    }
-  }
+  EXPECT_GE(compared, 5);  // the comparison is not vacuous
 }
 
 }  // namespace
