@@ -53,10 +53,24 @@ add_subdirectory(study)
 add_subdirectory(report)
 add_subdirectory(app)
 
+# `cmake --install build --prefix P`: P/bin/quadtune (app/CMakeLists.txt) and the bundled configs in
+# P/share/quadtune/configs, where the installed executable looks for them relative to itself
+# (io/config_paths.hpp), so P can be moved. Tests and benchmarks are not installed.
+install(DIRECTORY configs/airframes configs/gains configs/problems DESTINATION share/quadtune/configs)
+
 if(QUADTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 if(QUADTUNE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(QUADTUNE_BUILD_TESTS)
+  # Installs this build into a scratch prefix, moves the prefix and runs the moved quadtune (needs the
+  # quadtune target built).
+  add_test(NAME install_relocatable
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSCRATCH_DIR=${CMAKE_BINARY_DIR}/install_test
+                   -DCONFIG=$<CONFIG> -P ${PROJECT_SOURCE_DIR}/tests/install_relocatable.cmake)
+  set_tests_properties(install_relocatable PROPERTIES TIMEOUT 120)
 endif()

@@ -12,3 +12,5 @@ add_executable(quadtune main.cpp)
 target_link_libraries(quadtune PRIVATE quadtune_app)
 set_target_properties(quadtune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 quadtune_warnings(quadtune)
+# bin/ beside share/quadtune/configs: the layout io/config_paths.cpp looks for (root CMakeLists.txt).
+install(TARGETS quadtune RUNTIME DESTINATION bin)

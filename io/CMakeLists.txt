@@ -20,6 +20,7 @@ if(GIT_FOUND)
 endif()
 set_source_files_properties(manifest.cpp PROPERTIES COMPILE_DEFINITIONS
   "QUADTUNE_VERSION=\"${PROJECT_VERSION}\";QUADTUNE_GIT_DESCRIBE=\"${QUADTUNE_GIT_DESCRIBE}\";QUADTUNE_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
-# Where the bundled configs live; the environment variable QUADTUNE_CONFIG_DIR overrides it at run time.
+# The source tree's configs: the last resort after $QUADTUNE_CONFIG_DIR and an installed
+# share/quadtune/configs beside the executable (io/config_paths.hpp).
 target_compile_definitions(quadtune_io PRIVATE QUADTUNE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 quadtune_text_warnings(quadtune_io)
