@@ -6,6 +6,7 @@
 
 #include "app/compare_command.hpp"
 #include "io/config_paths.hpp"
+#include "io/manifest.hpp"
 #include "app/export_command.hpp"
 #include "app/identify_command.hpp"
 #include "io/input_error.hpp"
@@ -61,7 +62,10 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     return kExitOk;
   }
   if (command == "--version") {
-    out << "quadtune 0.1.0\n";
+    // CMake's PROJECT_VERSION, and the git describe of the last configure where there was one.
+    out << "quadtune " << QuadtuneVersion();
+    if (GitDescribe() != "unknown") out << " (git " << GitDescribe() << ")";
+    out << "\n";
     return kExitOk;
   }
   const std::vector<std::string> rest(args.begin() + 1, args.end());
