@@ -331,6 +331,282 @@ std::string MarginManifest(const MarginCheck& check) {
 
 std::string Absolute(const std::filesystem::path& p) { return std::filesystem::absolute(p).lexically_normal().string(); }
 
+// ---- the steps of a run ----
+
+// What a run works on, read and checked before anything is written.
+struct TuneRun {
+  ProblemFile file;
+  TunerOptions options;  // the problem file's, with the command line's overrides (no callbacks)
+  Overrides overrides;
+  std::filesystem::path out_dir;
+  bool resume = false;
+};
+
+TuneRun ReadTuneRun(const po::variables_map& vm) {
+  TuneRun run;
+  run.resume = vm["resume"].as<bool>();
+  const std::filesystem::path problem_path =
+      vm.count("problem") ? ResolveProblemPath(vm["problem"].as<std::string>()) : DefaultProblemPath();
+  run.file = ReadProblemFile(problem_path);
+  run.options = run.file.options;
+  run.overrides = ApplyOverrides(vm, run.options);
+  run.out_dir = vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
+                                : std::filesystem::path("out") / ("tune-" + run.file.problem.name);
+  CheckOutDir(run.out_dir, vm["force"].as<bool>(), run.resume);
+  return run;
+}
+
+std::vector<ManifestFile> InputFiles(const ProblemFile& file) {
+  return {{"problem", Absolute(file.path), FileSha256Hex(file.path)},
+          {"airframe", Absolute(file.airframe_path), FileSha256Hex(file.airframe_path)},
+          {"gains", Absolute(file.gains_path), FileSha256Hex(file.gains_path)}};
+}
+
+// The checkpoint in the output folder (created), for the objective's parameters and these inputs.
+Checkpoint OpenCheckpoint(const TuneRun& run, const Objective& objective, const std::vector<ManifestFile>& inputs) {
+  std::vector<std::string> names;
+  for (const ParameterInfo& p : objective.parameters()) names.push_back(p.name);
+  // The cost of a point depends on these inputs and on the program, nothing else.
+  const std::string fingerprint =
+      Sha256Hex("quadtune " + QuadtuneVersion() + "\n" + inputs[0].sha256 + "\n" + inputs[1].sha256 + "\n" +
+                inputs[2].sha256);
+  std::error_code ec;
+  std::filesystem::create_directories(run.out_dir, ec);
+  if (ec) throw MakeInputError(run.out_dir, 0, "", "a folder we can create for the outputs", ec.message());
+  return Checkpoint(run.out_dir / "checkpoint.csv", run.resume ? Checkpoint::Mode::kResume : Checkpoint::Mode::kCreate,
+                    fingerprint, names);
+}
+
+void PrintProblem(std::ostream& text, std::ostream& err, const TuneRun& run, const Objective& objective,
+                  const Checkpoint& checkpoint) {
+  const ProblemFile& file = run.file;
+  const Problem& problem = file.problem;
+  for (const std::string& note : file.notes) err << "note: " << note << "\n";
+  text << "problem:    " << problem.name << " (" << file.path.string() << ")\n"
+       << "airframe:   " << problem.airframe.name << " (" << file.airframe_path.string() << ")\n"
+       << "controller: " << FamilyName(problem.initial) << ", starting from " << file.gains_path.string() << "\n"
+       << "search:     " << objective.dimension() << " parameters (+ " << problem.ties.size() << " tied), "
+       << objective.runs_per_evaluation() << " runs per evaluation, " << StageText(run.options) << " evaluations, "
+       << run.options.threads << (run.options.threads == 1 ? " thread\n" : " threads\n");
+  if (run.resume) {
+    text << "resuming:   " << checkpoint.resumed() << " evaluations stored in " << checkpoint.path().string() << "\n";
+  }
+}
+
+struct SearchOutcome {
+  TunerSummary summary;
+  int resumed_evaluations = 0;  // read from the checkpoint
+  bool interrupted = false;     // by Ctrl-C (or a checkpoint that could not be written)
+};
+
+// The search, every evaluation checkpointed, with the progress line and Ctrl-C.
+SearchOutcome RunSearch(const Objective& objective, TunerOptions options, Checkpoint& checkpoint, bool show_progress,
+                        std::ostream& err) {
+  std::optional<InputError> record_error;
+  options.cached = [&](const Eigen::VectorXd& x) { return checkpoint.Find(x); };
+  options.record = [&](const Eigen::VectorXd& x, const StoredEvaluation& result) {
+    if (record_error) return;
+    try {
+      checkpoint.Record(x, result);
+    } catch (const InputError& e) {
+      record_error = e;
+      g_stop_requested.store(true);  // a run that cannot be checkpointed stops
+    }
+  };
+  ProgressLine progress(err, show_progress, options);
+  options.progress = [&](const TuneProgress& p) { progress.Update(p); };
+  options.stop = &g_stop_requested;
+  SearchOutcome outcome;
+  outcome.resumed_evaluations = checkpoint.resumed();
+  {
+    const InterruptGuard guard;
+    outcome.summary = Tune(objective, options);
+  }
+  progress.Finish();
+  if (record_error) throw *record_error;
+  outcome.interrupted = g_stop_requested.load() || outcome.summary.termination == TerminationReason::kStopped;
+  g_stop_requested.store(false);
+  return outcome;
+}
+
+// The before/after responses of each scenario on the nominal airframe, to plot.
+using ScenarioPlots = std::vector<std::pair<std::string, std::vector<LabelledSeries>>>;
+
+struct CheckedResult {
+  ControllerParams tuned;
+  TuneReport report;
+  ScenarioPlots plots;
+};
+
+// The tuned gains checked on every run of the problem, and flown before/after on the nominal airframe.
+CheckedResult CheckResult(const TuneRun& run, const Objective& objective, const SearchOutcome& search) {
+  const ProblemFile& file = run.file;
+  const Problem& problem = file.problem;
+  CheckedResult result{.tuned = objective.ParamsFromVector(search.summary.best_x), .report = {}, .plots = {}};
+  TuneReport& report = result.report;
+  report.problem_name = problem.name;
+  report.problem_file = file.path.string();
+  report.description = file.description;
+  report.airframe_name = problem.airframe.name;
+  report.airframe_file = file.airframe_path.string();
+  report.family = FamilyName(problem.initial);
+  report.initial_gains_file = file.gains_path.string();
+  report.options = run.options;
+  report.resumed = run.resume;
+  report.resumed_evaluations = search.resumed_evaluations;
+  report.interrupted = search.interrupted;
+  report.initial_gains_cost = objective.Evaluate(objective.InitialVector(), run.options.threads);
+  report.check = CheckTunedGains(objective, search.summary.best_x, run.options.threads);
+  report.parameters = ParameterRows(objective, search.summary);
+  report.notes = file.notes;
+  report.out_dir = run.out_dir.string();
+  for (const ScenarioTerm& term : problem.scenarios) {
+    Flown before = Fly(problem, problem.initial, term.scenario), after = Fly(problem, result.tuned, term.scenario);
+    const std::vector<MetricRow> rows = CompareFigures(term.scenario, before.figures, after.figures, problem.limits);
+    report.before_after.insert(report.before_after.end(), rows.begin(), rows.end());
+    result.plots.push_back({term.scenario.name,
+                            {{"initial gains", std::move(before.series)}, {"tuned gains", std::move(after.series)}}});
+  }
+  if (report.check.margins.enabled) {
+    const std::vector<MetricRow> rows = MarginRows(report.check.margins);
+    report.before_after.insert(report.before_after.end(), rows.begin(), rows.end());
+  }
+  return result;
+}
+
+// manifest.yaml but for the hashes of the outputs.
+Manifest MakeManifest(const std::vector<std::string>& args, const po::variables_map& vm, const TuneRun& run,
+                      std::vector<ManifestFile> inputs, const SearchOutcome& search) {
+  const TunerSummary& summary = search.summary;
+  Manifest manifest;
+  manifest.command_line = Joined(args);
+  manifest.repeat = RepeatCommand(vm, run.file.path, run.out_dir);
+  manifest.inputs = std::move(inputs);
+  manifest.options = run.options;
+  manifest.budget_rule = run.overrides.budget_rule;
+  manifest.resumed = run.resume;
+  manifest.resumed_evaluations = search.resumed_evaluations;
+  manifest.termination = TerminationCode(summary.termination);
+  manifest.interrupted = search.interrupted;
+  manifest.initial_cost = summary.initial_cost;
+  manifest.best_cost = summary.best_cost;
+  manifest.evaluations = summary.evaluations;
+  manifest.cached_evaluations = summary.global.cached_evaluations + summary.local.cached_evaluations;
+  return manifest;
+}
+
+std::string TunedGainsYaml(const TuneRun& run, const ControllerParams& tuned, const SearchOutcome& search) {
+  const Problem& problem = run.file.problem;
+  const TunerOptions& options = run.options;
+  GainsFile gains;
+  gains.params = tuned;
+  gains.airframe = problem.airframe.name;
+  gains.description = "Tuned by quadtune tune: problem " + problem.name + " (" + run.file.path.filename().string() +
+                      "), " + StageText(options) + " evaluations, seeds " + std::to_string(options.global.seed) +
+                      "/" + std::to_string(options.local.seed) + "; cost " +
+                      CostChange(search.summary.initial_cost, search.summary.best_cost) + "." +
+                      (search.interrupted ? " Interrupted: the best point found before the stop." : "");
+  return GainsYaml(gains);
+}
+
+struct WrittenOutputs {
+  std::string summary_json;  // with its newline
+  std::string plot_warning;  // why the plots were not drawn ("": they were)
+};
+
+// Every output prepared, then committed together; report.outputs lists them.
+WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, CheckedResult& result,
+                            Manifest manifest) {
+  const std::filesystem::path& out_dir = run.out_dir;
+  const Problem& problem = run.file.problem;
+  TuneReport& report = result.report;
+  WrittenOutputs written;
+  const std::string gains_text = TunedGainsYaml(run, result.tuned, search);
+  const std::string csv_text = BeforeAfterCsv(report.before_after);
+  std::vector<std::pair<std::string, std::string>> texts = {{"gains.yaml", gains_text}, {"before_after.csv", csv_text}};
+  std::vector<std::unique_ptr<OutputFile>> files;
+  for (const auto& [name, content] : texts) {
+    files.push_back(std::make_unique<OutputFile>(out_dir / name, true));
+    files.back()->stream() << content;
+    report.outputs.push_back(name);
+  }
+  for (const auto& [scenario, runs] : result.plots) {
+    const std::string name = scenario + ".png";
+    auto plot = std::make_unique<OutputFile>(out_dir / name, true);
+    try {
+      PlotRuns(runs, problem.airframe.name + ", " + report.family + ", " + scenario + ": tuned vs initial gains",
+               *plot);
+    } catch (const InputError& e) {
+      written.plot_warning = e.what();
+      break;
+    }
+    files.push_back(std::move(plot));
+    report.outputs.push_back(name);
+  }
+  report.outputs.push_back("summary.json");
+  report.outputs.push_back("manifest.yaml");
+  report.outputs.push_back("checkpoint.csv");
+  std::ostringstream summary_json;
+  WriteSummaryJson(summary_json, report, search.summary);
+  summary_json << "\n";
+  written.summary_json = summary_json.str();
+  files.push_back(std::make_unique<OutputFile>(out_dir / "summary.json", true));
+  files.back()->stream() << written.summary_json;
+
+  manifest.outputs = {{"gains.yaml", "gains.yaml", Sha256Hex(gains_text)},
+                      {"before_after.csv", "before_after.csv", Sha256Hex(csv_text)},
+                      {"summary.json", "summary.json", Sha256Hex(written.summary_json)}};
+  files.push_back(std::make_unique<OutputFile>(out_dir / "manifest.yaml", true));
+  files.back()->stream() << ManifestYaml(manifest) << MarginManifest(report.check.margins);
+  for (const auto& f : files) f->Commit();
+  return written;
+}
+
+void PrintReport(std::ostream& text, std::ostream& err, const TuneRun& run, const Objective& objective,
+                 const SearchOutcome& search, const TuneReport& report, const WrittenOutputs& written) {
+  const Problem& problem = run.file.problem;
+  const MarginCheck& margins = report.check.margins;
+  text << search.summary.FullReport(objective.parameters());
+  for (const auto& [follower, leader] : problem.ties) text << "tied: " << follower << " = " << leader << "\n";
+  text << "\nbefore/after on the nominal airframe " << problem.airframe.name << ":\n";
+  PrintBeforeAfter(text, report.before_after);
+  PrintMarginCheck(text, margins);
+  if (!margins.hold()) {
+    std::string list;
+    for (const std::string& v : margins.violations) list += (list.empty() ? "" : "; ") + v;
+    err << "warning: the tuned gains do not meet the margin limits on the full sweep (" << list
+        << "); the search's coarse estimate said they did (feasible: "
+        << (search.summary.best_violation <= 1e-6 ? "yes" : "no") << "). See margin_limits in "
+        << (run.out_dir / "summary.json").string() << "\n";
+  }
+  if (report.check.flies()) {
+    text << "\ncheck:      the tuned gains fly all " << report.check.evaluation.runs.size()
+         << " runs of the problem (scenarios x airframes) without divergence\n";
+  }
+  text << "outputs:    " << run.out_dir.string() << "/ ";
+  for (std::size_t i = 0; i < report.outputs.size(); ++i) text << (i > 0 ? ", " : "") << report.outputs[i];
+  text << "\n";
+  if (!written.plot_warning.empty()) err << "warning: plots not drawn: " << written.plot_warning << "\n";
+}
+
+// The exit code, with its closing line: diverged (3) before interrupted (130) before ok.
+int Conclude(std::ostream& err, const TuneRun& run, const SearchOutcome& search, const TunedGainsCheck& check) {
+  if (!check.flies()) {
+    std::string list;
+    for (const std::string& d : check.diverged) list += (list.empty() ? "" : ", ") + d;
+    err << "quadtune tune: the tuned gains diverge in " << list << "; they are written to " << run.out_dir.string()
+        << " for inspection but do not fly this problem (raise the budget, narrow the bounds or set limits)\n";
+    return kExitDiverged;
+  }
+  if (search.interrupted) {
+    err << "quadtune tune: interrupted after " << search.summary.evaluations << " evaluations; the best result so far "
+        << "(cost " << ShortestText(search.summary.best_cost) << ") is written to " << run.out_dir.string()
+        << "; continue with the same command and --resume\n";
+    return kExitInterrupted;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 std::string TuneHelp() {
@@ -369,208 +645,23 @@ int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   if (!parsed) return kExitOk;  // --help
   const po::variables_map& vm = *parsed;
   const bool json = vm["json"].as<bool>(), quiet = vm["quiet"].as<bool>();
-  const bool force = vm["force"].as<bool>(), resume = vm["resume"].as<bool>();
   std::ostringstream discarded;
   std::ostream& text = quiet ? discarded : (json ? err : out);
 
-  const std::filesystem::path problem_path =
-      vm.count("problem") ? ResolveProblemPath(vm["problem"].as<std::string>()) : DefaultProblemPath();
-  ProblemFile file = ReadProblemFile(problem_path);
-  const Problem& problem = file.problem;
-  TunerOptions options = file.options;
-  const Overrides overrides = ApplyOverrides(vm, options);
-  const std::filesystem::path out_dir =
-      vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>()) : std::filesystem::path("out") / ("tune-" + problem.name);
-  CheckOutDir(out_dir, force, resume);
+  const TuneRun run = ReadTuneRun(vm);
+  const Objective objective(run.file.problem);  // the problem was validated by the loader
+  std::vector<ManifestFile> inputs = InputFiles(run.file);
+  Checkpoint checkpoint = OpenCheckpoint(run, objective, inputs);
+  PrintProblem(text, err, run, objective, checkpoint);
 
-  const Objective objective(problem);  // the problem was validated by the loader
-  std::vector<std::string> names;
-  for (const ParameterInfo& p : objective.parameters()) names.push_back(p.name);
-  std::vector<ManifestFile> inputs = {{"problem", Absolute(file.path), FileSha256Hex(file.path)},
-                                      {"airframe", Absolute(file.airframe_path), FileSha256Hex(file.airframe_path)},
-                                      {"gains", Absolute(file.gains_path), FileSha256Hex(file.gains_path)}};
-  // The cost of a point depends on these inputs and on the program, nothing else.
-  const std::string fingerprint =
-      Sha256Hex("quadtune " + QuadtuneVersion() + "\n" + inputs[0].sha256 + "\n" + inputs[1].sha256 + "\n" + inputs[2].sha256);
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec) throw MakeInputError(out_dir, 0, "", "a folder we can create for the outputs", ec.message());
-  Checkpoint checkpoint(out_dir / "checkpoint.csv", resume ? Checkpoint::Mode::kResume : Checkpoint::Mode::kCreate,
-                        fingerprint, names);
-
-  for (const std::string& note : file.notes) err << "note: " << note << "\n";
-  const std::string family = FamilyName(problem.initial);
-  text << "problem:    " << problem.name << " (" << file.path.string() << ")\n"
-       << "airframe:   " << problem.airframe.name << " (" << file.airframe_path.string() << ")\n"
-       << "controller: " << family << ", starting from " << file.gains_path.string() << "\n"
-       << "search:     " << objective.dimension() << " parameters (+ " << problem.ties.size() << " tied), "
-       << objective.runs_per_evaluation() << " runs per evaluation, " << StageText(options) << " evaluations, "
-       << options.threads << (options.threads == 1 ? " thread\n" : " threads\n");
-  if (resume) text << "resuming:   " << checkpoint.resumed() << " evaluations stored in " << checkpoint.path().string() << "\n";
-
-  std::optional<InputError> record_error;
-  options.cached = [&](const Eigen::VectorXd& x) { return checkpoint.Find(x); };
-  options.record = [&](const Eigen::VectorXd& x, const StoredEvaluation& result) {
-    if (record_error) return;
-    try {
-      checkpoint.Record(x, result);
-    } catch (const InputError& e) {
-      record_error = e;
-      g_stop_requested.store(true);  // a run that cannot be checkpointed stops
-    }
-  };
   const bool interactive = !quiet && ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
-  ProgressLine progress(err, interactive, options);
-  options.progress = [&](const TuneProgress& p) { progress.Update(p); };
-  options.stop = &g_stop_requested;
-  TunerSummary summary;
-  {
-    const InterruptGuard guard;
-    summary = Tune(objective, options);
-  }
-  progress.Finish();
-  if (record_error) throw *record_error;
-  const bool interrupted = g_stop_requested.load() || summary.termination == TerminationReason::kStopped;
-  g_stop_requested.store(false);
-
-  // The tuned gains on every run of the problem, and before/after on the nominal airframe.
-  const ControllerParams tuned = objective.ParamsFromVector(summary.best_x);
-  TuneReport report;
-  report.problem_name = problem.name;
-  report.problem_file = file.path.string();
-  report.description = file.description;
-  report.airframe_name = problem.airframe.name;
-  report.airframe_file = file.airframe_path.string();
-  report.family = family;
-  report.initial_gains_file = file.gains_path.string();
-  report.options = options;
-  report.resumed = resume;
-  report.resumed_evaluations = checkpoint.resumed();
-  report.interrupted = interrupted;
-  report.initial_gains_cost = objective.Evaluate(objective.InitialVector(), options.threads);
-  report.check = objective.EvaluateDetailed(summary.best_x, options.threads);
-  report.parameters = ParameterRows(objective, summary);
-  report.notes = file.notes;
-  report.out_dir = out_dir.string();
-  std::vector<std::pair<std::string, std::vector<LabelledSeries>>> plots;
-  for (const ScenarioTerm& term : problem.scenarios) {
-    Flown before = Fly(problem, problem.initial, term.scenario), after = Fly(problem, tuned, term.scenario);
-    const std::vector<MetricRow> rows = CompareFigures(term.scenario, before.figures, after.figures, problem.limits);
-    report.before_after.insert(report.before_after.end(), rows.begin(), rows.end());
-    plots.push_back({term.scenario.name,
-                     {{"initial gains", std::move(before.series)}, {"tuned gains", std::move(after.series)}}});
-  }
-  report.margins = CheckMargins(objective, tuned, options.threads);
-  if (report.margins.enabled) {
-    const std::vector<MetricRow> rows = MarginRows(report.margins);
-    report.before_after.insert(report.before_after.end(), rows.begin(), rows.end());
-  }
-  std::vector<std::string> diverged;
-  for (const RunCost& run : report.check.runs) {
-    if (!run.diverged) continue;
-    const bool nominal = run.spread_index == 0 && (problem.spread.include_nominal || problem.spread.samples == 0);
-    const int sample = run.spread_index + (problem.spread.include_nominal ? 0 : 1);
-    diverged.push_back(run.scenario + (nominal ? " (nominal airframe)" : " (spread airframe " + std::to_string(sample) + ")"));
-  }
-
-  // Outputs: all prepared, then committed together.
-  GainsFile gains;
-  gains.params = tuned;
-  gains.airframe = problem.airframe.name;
-  gains.description = "Tuned by quadtune tune: problem " + problem.name + " (" + file.path.filename().string() +
-                      "), " + StageText(options) + " evaluations, seeds " + std::to_string(options.global.seed) +
-                      "/" + std::to_string(options.local.seed) + "; cost " +
-                      CostChange(summary.initial_cost, summary.best_cost) + "." +
-                      (interrupted ? " Interrupted: the best point found before the stop." : "");
-  const std::string gains_text = GainsYaml(gains);
-  const std::string csv_text = BeforeAfterCsv(report.before_after);
-  std::vector<std::pair<std::string, std::string>> texts = {{"gains.yaml", gains_text}, {"before_after.csv", csv_text}};
-  std::vector<std::unique_ptr<OutputFile>> files;
-  for (const auto& [name, content] : texts) {
-    files.push_back(std::make_unique<OutputFile>(out_dir / name, true));
-    files.back()->stream() << content;
-    report.outputs.push_back(name);
-  }
-  std::vector<std::string> plot_names;
-  std::string plot_warning;
-  for (const auto& [scenario, runs] : plots) {
-    const std::string name = scenario + ".png";
-    auto plot = std::make_unique<OutputFile>(out_dir / name, true);
-    try {
-      PlotRuns(runs, problem.airframe.name + ", " + family + ", " + scenario + ": tuned vs initial gains", *plot);
-    } catch (const InputError& e) {
-      plot_warning = e.what();
-      break;
-    }
-    files.push_back(std::move(plot));
-    report.outputs.push_back(name);
-  }
-  report.outputs.push_back("summary.json");
-  report.outputs.push_back("manifest.yaml");
-  report.outputs.push_back("checkpoint.csv");
-  std::ostringstream summary_json;
-  WriteSummaryJson(summary_json, report, summary);
-  summary_json << "\n";
-  files.push_back(std::make_unique<OutputFile>(out_dir / "summary.json", true));
-  files.back()->stream() << summary_json.str();
-
-  Manifest manifest;
-  manifest.command_line = Joined(args);
-  manifest.repeat = RepeatCommand(vm, file.path, out_dir);
-  manifest.inputs = inputs;
-  manifest.options = options;
-  manifest.budget_rule = overrides.budget_rule;
-  manifest.resumed = resume;
-  manifest.resumed_evaluations = checkpoint.resumed();
-  manifest.termination = TerminationCode(summary.termination);
-  manifest.interrupted = interrupted;
-  manifest.initial_cost = summary.initial_cost;
-  manifest.best_cost = summary.best_cost;
-  manifest.evaluations = summary.evaluations;
-  manifest.cached_evaluations = summary.global.cached_evaluations + summary.local.cached_evaluations;
-  manifest.outputs = {{"gains.yaml", "gains.yaml", Sha256Hex(gains_text)},
-                      {"before_after.csv", "before_after.csv", Sha256Hex(csv_text)},
-                      {"summary.json", "summary.json", Sha256Hex(summary_json.str())}};
-  files.push_back(std::make_unique<OutputFile>(out_dir / "manifest.yaml", true));
-  files.back()->stream() << ManifestYaml(manifest) << MarginManifest(report.margins);
-  for (const auto& f : files) f->Commit();
-
-  // The report.
-  text << summary.FullReport(objective.parameters());
-  for (const auto& [follower, leader] : problem.ties) text << "tied: " << follower << " = " << leader << "\n";
-  text << "\nbefore/after on the nominal airframe " << problem.airframe.name << ":\n";
-  PrintBeforeAfter(text, report.before_after);
-  PrintMarginCheck(text, report.margins);
-  if (!report.margins.hold()) {
-    std::string list;
-    for (const std::string& v : report.margins.violations) list += (list.empty() ? "" : "; ") + v;
-    err << "warning: the tuned gains do not meet the margin limits on the full sweep (" << list
-        << "); the search's coarse estimate said they did (feasible: " << (summary.best_violation <= 1e-6 ? "yes" : "no")
-        << "). See margin_limits in " << (out_dir / "summary.json").string() << "\n";
-  }
-  if (diverged.empty()) {
-    text << "\ncheck:      the tuned gains fly all " << report.check.runs.size()
-         << " runs of the problem (scenarios x airframes) without divergence\n";
-  }
-  text << "outputs:    " << out_dir.string() << "/ ";
-  for (std::size_t i = 0; i < report.outputs.size(); ++i) text << (i > 0 ? ", " : "") << report.outputs[i];
-  text << "\n";
-  if (!plot_warning.empty()) err << "warning: plots not drawn: " << plot_warning << "\n";
-  if (json) out << summary_json.str();
-  if (!diverged.empty()) {
-    std::string list;
-    for (const std::string& d : diverged) list += (list.empty() ? "" : ", ") + d;
-    err << "quadtune tune: the tuned gains diverge in " << list << "; they are written to " << out_dir.string()
-        << " for inspection but do not fly this problem (raise the budget, narrow the bounds or set limits)\n";
-    return kExitDiverged;
-  }
-  if (interrupted) {
-    err << "quadtune tune: interrupted after " << summary.evaluations << " evaluations; the best result so far "
-        << "(cost " << ShortestText(summary.best_cost) << ") is written to " << out_dir.string()
-        << "; continue with the same command and --resume\n";
-    return kExitInterrupted;
-  }
-  return kExitOk;
+  const SearchOutcome search = RunSearch(objective, run.options, checkpoint, interactive, err);
+  CheckedResult result = CheckResult(run, objective, search);
+  Manifest manifest = MakeManifest(args, vm, run, std::move(inputs), search);
+  const WrittenOutputs written = WriteOutputs(run, search, result, std::move(manifest));
+  PrintReport(text, err, run, objective, search, result.report, written);
+  if (json) out << written.summary_json;
+  return Conclude(err, run, search, result.report.check);
 }
 
 }  // namespace quadtune::app

@@ -1,10 +1,12 @@
-// A minimal parallel loop for the simulation runs of one evaluation or one comparison: no pool to
-// keep, threads are cheap next to runs of milliseconds.
+// A minimal parallel loop for the simulation runs of one evaluation or one comparison, and a runner of
+// unlike tasks on top of it: no pool to keep, threads are cheap next to runs of milliseconds.
 #pragma once
 
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <exception>
+#include <functional>
 #include <system_error>
 #include <thread>
 #include <vector>
@@ -29,6 +31,22 @@ void ForEachInParallel(std::size_t count, int threads, const Task& task) {
   }
   worker();
   for (std::thread& t : pool) t.join();
+}
+
+/// Runs tasks[0..n) on `threads` threads, each task exactly once (ForEachInParallel); rethrows the first
+/// failure in task order, after every task has run.
+inline void RunTasks(const std::vector<std::function<void()>>& tasks, int threads) {
+  std::vector<std::exception_ptr> failures(tasks.size());
+  ForEachInParallel(tasks.size(), threads, [&](std::size_t i) {
+    try {
+      tasks[i]();
+    } catch (...) {
+      failures[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& f : failures) {
+    if (f) std::rethrow_exception(f);
+  }
 }
 
 }  // namespace quadtune

@@ -1,12 +1,9 @@
 #include "report/tune_report.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <map>
 
-#include "study/experiments.hpp"
 #include "report/compare_report.hpp"
 #include "io/gains_file.hpp"
 #include "io/json_writer.hpp"
@@ -67,26 +64,6 @@ void JsonStage(JsonWriter& j, const char* key, const StageSummary& s, const Stag
   j.EndObject();
 }
 
-LoopMargins FullSweep(const Problem& problem, const ControllerParams& params, const LoopId& loop) {
-  try {
-    return MeasureLoopMargins(problem.airframe, params, loop,
-                              FullMarginOptions(params, problem.simulation.physics_rate_hz));
-  } catch (const std::invalid_argument& e) {  // options the controller's loop rates do not allow
-    LoopMargins m;
-    m.loop = LoopName(loop);
-    m.note = e.what();
-    return m;
-  }
-}
-
-std::vector<std::string> Violations(const MarginCheck& check, LoopMargins LoopMarginCheck::*which) {
-  std::vector<std::string> out;
-  for (const LoopMarginCheck& c : check.loops) {
-    for (const MarginViolation& v : CheckMarginLimits(c.*which, check.limits)) out.push_back(v.message);
-  }
-  return out;
-}
-
 void JsonMarginLimits(JsonWriter& j, const char* key, const MarginLimits& l) {
   j.Key(key).BeginObject().Field("min_gain_margin_db", l.min_gain_margin_db);
   j.Field("min_phase_margin_deg", l.min_phase_margin_deg).Field("max_peak_sensitivity_db", l.max_peak_sensitivity_db);
@@ -117,30 +94,6 @@ void JsonMarginCheck(JsonWriter& j, const MarginCheck& c) {
 }
 
 }  // namespace
-
-MarginCheck CheckMargins(const Objective& objective, const ControllerParams& tuned, int threads) {
-  const Problem& problem = objective.problem();
-  MarginCheck check;
-  check.enabled = problem.limits.HasMarginLimits();
-  if (!check.enabled) return check;
-  const auto start = std::chrono::steady_clock::now();
-  check.limits = problem.limits.margins;
-  check.guard = problem.limits.margin_guard;
-  check.loops.resize(problem.limits.margin_loops.size());
-  std::vector<std::function<void()>> tasks;
-  for (std::size_t i = 0; i < check.loops.size(); ++i) {
-    LoopMarginCheck& c = check.loops[i];
-    c.loop = problem.limits.margin_loops[i];
-    tasks.emplace_back([&problem, &c] { c.initial = FullSweep(problem, problem.initial, c.loop); });
-    tasks.emplace_back([&problem, &c, &tuned] { c.tuned = FullSweep(problem, tuned, c.loop); });
-    tasks.emplace_back([&objective, &c, &tuned] { c.tuned_coarse = objective.EstimateMargins(&tuned, c.loop); });
-  }
-  RunTasks(tasks, threads);
-  check.violations = Violations(check, &LoopMarginCheck::tuned);
-  check.initial_violations = Violations(check, &LoopMarginCheck::initial);
-  check.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return check;
-}
 
 std::vector<MetricRow> MarginRows(const MarginCheck& check) {
   std::vector<MetricRow> rows;
@@ -317,11 +270,9 @@ void WriteSummaryJson(std::ostream& out, const TuneReport& r, const TunerSummary
     j.Field("initial", p.initial).Field("tuned", p.tuned).EndObject();
   }
   j.EndArray();
-  bool diverged = false;
-  for (const RunCost& run : r.check.runs) diverged = diverged || run.diverged;
-  j.Key("check").BeginObject().BoolField("diverged", diverged).Field("cost", r.check.cost);
+  j.Key("check").BeginObject().BoolField("diverged", !r.check.flies()).Field("cost", r.check.evaluation.cost);
   j.Key("runs").BeginArray();
-  for (const RunCost& run : r.check.runs) {
+  for (const RunCost& run : r.check.evaluation.runs) {
     j.BeginObject().Field("scenario", run.scenario).IntegerField("airframe", run.spread_index);
     j.Field("cost", run.cost).BoolField("diverged", run.diverged).Field("overshoot_percent", run.overshoot_percent);
     j.Field("saturated_fraction", run.saturated_fraction).EndObject();
@@ -333,7 +284,7 @@ void WriteSummaryJson(std::ostream& out, const TuneReport& r, const TunerSummary
     j.Field("unit", m.unit).Field("initial", m.initial).Field("tuned", m.tuned).EndObject();
   }
   j.EndArray();
-  if (r.margins.enabled) JsonMarginCheck(j, r.margins);
+  if (r.check.margins.enabled) JsonMarginCheck(j, r.check.margins);
   j.Key("notes").BeginArray();
   for (const std::string& note : r.notes) j.String(note);
   j.EndArray();

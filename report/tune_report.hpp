@@ -8,6 +8,7 @@
 
 #include "cost/objective.hpp"
 #include "cost/problem.hpp"
+#include "optimize/tuned_check.hpp"
 #include "optimize/tuner.hpp"
 
 namespace quadtune {
@@ -43,29 +44,6 @@ struct ParameterRow {
 };
 std::vector<ParameterRow> ParameterRows(const Objective& objective, const TunerSummary& summary);
 
-/// The margins of one loop with the problem's margin limits: the full sweep for both gains, and the
-/// coarse estimate the objective made of the tuned gains.
-struct LoopMarginCheck {
-  LoopId loop;
-  LoopMargins initial, tuned;  ///< full sweep (FullMarginOptions)
-  LoopMargins tuned_coarse;    ///< the objective's estimate (CoarseMarginOptions)
-};
-
-/// The re-check of the margin limits after the search (only when the problem has margin limits).
-struct MarginCheck {
-  bool enabled = false;
-  MarginLimits limits;  ///< the problem's
-  MarginLimits guard;   ///< how much stricter the search's coarse check was
-  std::vector<LoopMarginCheck> loops;
-  std::vector<std::string> violations;          ///< of the tuned gains, full sweep (empty: the limits hold)
-  std::vector<std::string> initial_violations;  ///< of the initial gains, full sweep
-  double wall_time_s = 0.0;                     ///< of the full sweeps
-  [[nodiscard]] bool hold() const { return violations.empty(); }
-};
-
-/// Full-sweep margins of the initial and tuned gains on every margin loop of `problem`, with the
-/// objective's coarse estimate of the tuned gains; `threads` measure loops in parallel.
-MarginCheck CheckMargins(const Objective& objective, const ControllerParams& tuned, int threads);
 /// Rows of the full-sweep margins, initial vs tuned: scenario = the loop ("rate_roll", "position_z"),
 /// metric gain_margin_db, phase_margin_deg, peak_sensitivity_db, delay_margin_s (NaN: not measured).
 std::vector<MetricRow> MarginRows(const MarginCheck& check);
@@ -82,10 +60,10 @@ struct TuneReport {
   int resumed_evaluations = 0;  ///< rows read from the checkpoint
   bool interrupted = false;
   double initial_gains_cost = 0.0;  ///< the bundled gains as given (the search may start clamped into bounds)
-  Evaluation check;                 ///< the tuned gains on every run of the problem
+  /// The tuned gains on every run of the problem and the margin limits on the full sweep (CheckTunedGains).
+  TunedGainsCheck check;
   std::vector<ParameterRow> parameters;
   std::vector<MetricRow> before_after;
-  MarginCheck margins;
   std::string out_dir;
   std::vector<std::string> outputs;  ///< file names written in out_dir
   std::vector<std::string> notes;

@@ -1,7 +1,6 @@
 #include "study/experiments.hpp"
 
 #include <algorithm>
-#include <exception>
 #include <functional>
 #include <stdexcept>
 
@@ -77,20 +76,6 @@ ExperimentRun Fly(const Airframe& airframe, const ControllerParams& params, cons
 }
 
 }  // namespace
-
-void RunTasks(const std::vector<std::function<void()>>& tasks, int threads) {
-  std::vector<std::exception_ptr> failures(tasks.size());
-  ForEachInParallel(tasks.size(), threads, [&](std::size_t i) {
-    try {
-      tasks[i]();
-    } catch (...) {
-      failures[i] = std::current_exception();
-    }
-  });
-  for (const std::exception_ptr& f : failures) {
-    if (f) std::rethrow_exception(f);
-  }
-}
 
 MarginOptions CompareMarginOptions(const CompareSettings& settings) {
   MarginOptions o;

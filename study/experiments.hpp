@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cmath>
-#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,9 +36,6 @@ struct CompareSettings {
 /// The sine-dwell settings of `compare`: MarginOptions' defaults, or in quick mode 8 dwells per loop,
 /// one refinement pass and a position sweep from 0.2 rad/s (the full sweep starts at 0.05 rad/s).
 MarginOptions CompareMarginOptions(const CompareSettings& settings);
-
-/// Runs tasks[0..n) on `threads` threads, each task exactly once; rethrows the first failure (in task order).
-void RunTasks(const std::vector<std::function<void()>>& tasks, int threads);
 
 struct CalibrationPoint {
   double drag_scale = 0.0;
