@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/input_error.hpp"
+#include "io/manifest.hpp"
 #include "io/logs/log_file.hpp"
 
 namespace quadtune {
@@ -63,7 +64,7 @@ void EnforceRanges(ExportPlan& plan, bool clamp, const std::filesystem::path& ga
 std::vector<std::string> HeaderLines(const ExportPlan& plan, const ExportSource& source, const std::string& what,
                                      bool list_parameters) {
   std::vector<std::string> lines;
-  lines.push_back(what + ", written by quadtune 0.1.0 (quadtune export).");
+  lines.push_back(what + ", written by quadtune " + QuadtuneVersion() + " (quadtune export).");
   std::string gains = "Gains: " + source.gains_file + " (" + source.family;
   if (!source.gains_airframe.empty()) gains += ", made for airframe '" + source.gains_airframe + "'";
   lines.push_back(gains + "); airframe: " + source.airframe_file + " ('" + source.airframe_name + "').");
