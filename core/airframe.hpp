@@ -82,6 +82,11 @@ struct Airframe {
 
   /// Rotor speed at which the four equal rotors hold the weight: sqrt(m g / (4 c_T)) [rad/s].
   [[nodiscard]] double HoverSpeed() const;
+  /// The largest collective thrust 4·c_T·Ω_max² [N] (all rotors at full speed), in that operation order
+  /// (the scalar, lane and exported C forms give the same bits).
+  [[nodiscard]] double MaxTotalThrust_N() const {
+    return 4.0 * thrust_coefficient_N_per_rad2_s2 * motor.speed_max_rad_s * motor.speed_max_rad_s;
+  }
 };
 
 /// The paper's square X (docs/model.md §1.4): M1 rear-right CW, M2 front-left CW, M3 rear-left CCW,

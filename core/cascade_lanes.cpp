@@ -76,41 +76,13 @@ void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[l
   for (int v = 0; v < kLanes; ++v) output[v] = v_max * x[v];
 }
 
-// Hsic::Update for every lane: every mode's increment computed, the one of the lane's state selected.
+// Hsic::Update for every lane: the one HsicStep (core/hsic.hpp) per lane, which selects instead of branching.
 [[gnu::always_inline]] inline void CascadeLanes::HsicLanes::Update(const double (&error)[kLanes], double (&output)[kLanes]) {
-  const HsicParams& p = params;
-  const bool canonical = p.preset == HsicPreset::kCanonical;
   alignas(32) int state[kLanes];
+  const HsicParams p = params;  // a local copy: the stores to the lane memory cannot alias it
+  const double step_s = dt_s;
   for (int v = 0; v < kLanes; ++v) {
-    const double e = error[v];
-    const double de = e - e1[v];
-    const double d2e = e - 2.0 * e1[v] + e2[v];
-    const double magnitude = std::fabs(e);
-    const bool at_extremum = de * de1[v] < 0.0;
-    extremum[v] = at_extremum ? e1[v] : extremum[v];
-    // Characteristic state λ (index 0..6) and its mode γ, as Hsic::Update and ModeForState.
-    const bool large = magnitude >= p.error_large_rad_s;
-    const bool growing = e * de > 0.0 || de == 0.0;
-    const int lambda = magnitude <= p.error_small_rad_s ? 0
-                       : growing                       ? (large ? 1 : 2)
-                       : large                         ? (at_extremum ? 3 : 4)
-                                                       : (at_extremum ? 5 : 6);
-    state[v] = lambda;
-    const double pi_increment = p.kp * de + p.ki * dt_s * e;
-    const double pid_increment = p.kp * de + p.ki * dt_s * e + (p.kd / dt_s) * d2e;
-    const double strong = p.k1 * p.kp * extremum[v], inhibited = p.k2 * p.kp * extremum[v];
-    const double amplified = p.k1 * pid_increment;
-    const bool strong_mode = canonical ? lambda == 3 : lambda == 4;  // λ4 or λ5 → γ3 by preset
-    const double du = lambda == 0    ? pi_increment
-                      : lambda == 1  ? amplified
-                      : lambda == 2  ? pid_increment
-                      : strong_mode  ? strong
-                      : lambda == 5  ? inhibited
-                                     : 0.0;  // γ1, hold
-    u[v] = std::clamp(u[v] + du, -p.output_limit_rad_s2, p.output_limit_rad_s2);
-    e2[v] = e1[v];
-    e1[v] = e;
-    de1[v] = de;
+    state[v] = HsicStep(p, step_s, error[v], u[v], e1[v], e2[v], de1[v], extremum[v]);
     output[v] = u[v] + 0.0;  // + the zero loop injection, as DclipidController adds it
   }
   for (int v = 0; v < kLanes; ++v) ++state_counts[v][static_cast<std::size_t>(state[v])];
@@ -163,7 +135,7 @@ void CascadeLanes::SetLaneAirframe(int lane, const Airframe& a) {
   const Mixer& mixer = mixers_[lane].emplace(a);
   mass_kg_[lane] = a.mass_kg;
   gravity_m_s2_[lane] = a.gravity_m_s2;
-  max_thrust_N_[lane] = 4.0 * a.thrust_coefficient_N_per_rad2_s2 * a.motor.speed_max_rad_s * a.motor.speed_max_rad_s;
+  max_thrust_N_[lane] = a.MaxTotalThrust_N();
   for (int i = 0; i < 3; ++i) inertia_kg_m2_[i][lane] = a.inertia_kg_m2[i];
   rotor_inertia_kg_m2_[lane] = a.rotor_inertia_kg_m2;
   for (int r = 0; r < 4; ++r) spin_[r][lane] = a.rotors[r].spin_direction;

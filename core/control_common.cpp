@@ -39,8 +39,7 @@ double WrapAngle(double angle_rad) {
 ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& u, const EulerAngles& attitude,
                                             const Airframe& airframe, double tilt_limit_rad) {
   const double g = airframe.gravity_m_s2;
-  const double max_thrust_N = 4.0 * airframe.thrust_coefficient_N_per_rad2_s2 *
-                              airframe.motor.speed_max_rad_s * airframe.motor.speed_max_rad_s;
+  const double max_thrust_N = airframe.MaxTotalThrust_N();
   ThrustAndTilt out;
   // Altitude-priority thrust, paper Eq. 20 u1 with a guard against cos φ cos θ → 0 (A15).
   const double tilt_cosine = std::max(attitude.cos_roll * attitude.cos_pitch, 0.5);

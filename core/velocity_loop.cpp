@@ -15,10 +15,6 @@ const double kPx4ThrustMin = kPx4Defaults.thrust_min;
 const double kPx4ThrustMax = kPx4Defaults.thrust_max;
 const double kPx4ThrustXyMargin = kPx4Defaults.thrust_xy_margin;
 
-double MaxThrust(const Airframe& a) {
-  return 4.0 * a.thrust_coefficient_N_per_rad2_s2 * a.motor.speed_max_rad_s * a.motor.speed_max_rad_s;
-}
-
 // PX4 PositionControl::_accelerationControl (MPC_ACC_DECOUPLE = 0), ControlMath::limitTilt and the
 // thrust saturation of PositionControl::_velocityControl, in ENU (z up). Returns the normalised thrust
 // vector (one unit of collective = the four rotors' full thrust, so MPC_THR_HOVER = m g / that).
@@ -40,7 +36,7 @@ Eigen::Vector3d Px4AccelerationControl(const Eigen::Vector3d& u, const Airframe&
     if (rejection.squaredNorm() < 1e-12) rejection = Eigen::Vector3d::UnitX();
     body_z = std::cos(tilt_limit_rad) * Eigen::Vector3d::UnitZ() + std::sin(tilt_limit_rad) * rejection.normalized();
   }
-  const double hover = airframe.mass_kg * g / MaxThrust(airframe);
+  const double hover = airframe.mass_kg * g / airframe.MaxTotalThrust_N();
   const double collective = std::max(vertical * (hover / g) / body_z.z(), kPx4ThrustMin);
   return body_z * collective;
 }
@@ -67,7 +63,7 @@ ThrustAndTilt Px4ThrustAndTiltFromThrust(const Eigen::Vector3d& thrust, const Eu
   const double collective = thrust.norm();
   const Eigen::Vector3d body_z = collective > 1e-12 ? Eigen::Vector3d(thrust / collective) : Eigen::Vector3d::UnitZ();
   ThrustAndTilt out = TiltOfThrustAxis(body_z, attitude);
-  out.thrust_N = collective * MaxThrust(airframe);
+  out.thrust_N = collective * airframe.MaxTotalThrust_N();
   return out;
 }
 
@@ -93,7 +89,7 @@ ThrustAndTilt ArduPilotThrustAndTilt(const Eigen::Vector3d& u, const EulerAngles
   const double cos_tilt = attitude.cos_roll * attitude.cos_pitch;
   const double inverted_factor = std::clamp(10.0 * cos_tilt, 0.0, 1.0);
   out.thrust_N = std::clamp(airframe.mass_kg * (g + u.z()) * inverted_factor / std::clamp(cos_tilt, 0.1, 1.0), 0.0,
-                            MaxThrust(airframe));
+                            airframe.MaxTotalThrust_N());
   return out;
 }
 
@@ -208,7 +204,7 @@ ThrustAndTilt VelocityLoop::Px4Update(const Eigen::Vector3d& v_sp, const Eigen::
       (unsaturated.z() >= kPx4ThrustMax && v_error.z() >= 0.0)) {
     v_error.z() = 0.0;
   }
-  const double hover = airframe.mass_kg * g / MaxThrust(airframe);
+  const double hover = airframe.mass_kg * g / airframe.MaxTotalThrust_N();
   const Eigen::Vector2d produced = thrust.head<2>() * (g / hover);
   const Eigen::Vector2d acc_xy = u.head<2>();
   const Eigen::Vector2d limited = acc_xy.squaredNorm() > produced.squaredNorm() ? produced : acc_xy;
@@ -224,7 +220,7 @@ ThrustAndTilt VelocityLoop::Px4Update(const Eigen::Vector3d& v_sp, const Eigen::
 // (ArduPilotAccelZGains) and the integrator frozen on the motors' throttle limit. Returned as the vertical
 // acceleration whose thrust m (g + u_z) is that throttle, for ArduPilotThrustAndTilt's boost.
 double VelocityLoop::ArduPilotAccelZ(double accel_target_z, double velocity_z, const Airframe& airframe) {
-  const double g = airframe.gravity_m_s2, hover = airframe.mass_kg * g / MaxThrust(airframe);
+  const double g = airframe.gravity_m_s2, hover = airframe.mass_kg * g / airframe.MaxTotalThrust_N();
   if (ardupilot_accel_first_) {
     ardupilot_accel_first_ = false;
     ardupilot_previous_vz_ = velocity_z;

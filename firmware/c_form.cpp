@@ -36,7 +36,7 @@ ExportPlan ConvertToDclipidC(const DclipidParams& g, const Airframe& airframe) {
   for (int i = 0; i < 4; ++i) {
     add("spin[" + std::to_string(i) + "]", airframe.rotors[i].spin_direction, "", "airframe rotors[].spin (+1 ccw)");
   }
-  add("max_thrust_N", 4.0 * airframe.thrust_coefficient_N_per_rad2_s2 * w_max * w_max, "N", "4 c_T W_max^2");
+  add("max_thrust_N", airframe.MaxTotalThrust_N(), "N", "4 c_T W_max^2");
   add("speed_squared_min", w_min * w_min, "rad^2/s^2", "motor.speed_min_rad_s^2");
   add("speed_squared_max", w_max * w_max, "rad^2/s^2", "motor.speed_max_rad_s^2");
   add("hover_speed_rad_s", airframe.HoverSpeed(), "rad/s", "sqrt(m g / (4 c_T))");
