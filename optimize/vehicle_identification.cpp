@@ -192,6 +192,7 @@ struct Column {
   VehicleParameter* target = nullptr; // where the estimate goes
   bool droppable = true;              // the offset is never dropped
   int gyro_axis = -1;                 // 0..2 for the column ω_b ω_c of axis a (its coefficient is k_a)
+  int rotor_index = -1;               // the rotor of a per-rotor column
   double scale = 1.0;                 // RMS over the window rows: the coefficient inside is β·scale
 };
 
@@ -758,8 +759,10 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
     eq[a].axis = static_cast<VehicleAxis>(a);
     eq[a].fit = &s.axes[a];
   }
-  auto add = [](Equation& e, Series values, bool rotor, VehicleParameter* target, bool droppable = true, int gyro = -1) {
+  auto add = [](Equation& e, Series values, bool rotor, VehicleParameter* target, bool droppable = true, int gyro = -1,
+                int rotor_index = -1) {
     Column c;
+    c.rotor_index = rotor_index;
     c.values = std::move(values);
     c.rotor = rotor;
     c.target = target;
@@ -767,7 +770,37 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
     c.gyro_axis = gyro;
     e.columns.push_back(std::move(c));
   };
+  // Rotors that do not move in the window determine nothing (their Ω² is a constant, their Ω̇ telemetry noise).
+  std::array<bool, 4> rotor_excited = {true, true, true, true};
+  std::array<std::string, 4> rotor_why;
+  for (int i = 0; i < 4; ++i) {
+    const Series filtered = smooth(speed_pt1[i]);
+    double lo = INFINITY, hi = -INFINITY, mean = 0.0;
+    for (int k : rows) {
+      lo = std::min(lo, filtered[static_cast<std::size_t>(k)]);
+      hi = std::max(hi, filtered[static_cast<std::size_t>(k)]);
+      mean += filtered[static_cast<std::size_t>(k)] / static_cast<double>(rows.size());
+    }
+    if (hi - lo < o.min_rotor_speed_variation * std::fabs(mean)) {
+      rotor_excited[i] = false;
+      rotor_why[i] = Format("not excited: rotor %d's speed varies by only %.0f rad/s (%.1f %% of its mean %.0f rad/s) over the "
+                            "window, under min_rotor_speed_variation = %.0f %%",
+                            i, hi - lo, 100.0 * (hi - lo) / std::max(std::fabs(mean), 1e-9), mean, 100.0 * o.min_rotor_speed_variation);
+      s.notes.push_back(rotor_why[i]);
+    }
+  }
   auto prepare = [&](Equation& e) {
+    for (std::size_t j = 0; j < e.columns.size();) {
+      const Column& c = e.columns[j];
+      if (c.rotor_index >= 0 && !rotor_excited[static_cast<std::size_t>(c.rotor_index)]) {
+        c.target->determined = false;
+        c.target->estimate = Estimate{};
+        c.target->why_not = rotor_why[static_cast<std::size_t>(c.rotor_index)];
+        e.columns.erase(e.columns.begin() + static_cast<std::ptrdiff_t>(j));
+      } else {
+        ++j;
+      }
+    }
     for (Column& c : e.columns) {
       double sum = 0.0;
       for (int k : rows) sum += c.values[static_cast<std::size_t>(k)] * c.values[static_cast<std::size_t>(k)];
@@ -781,9 +814,9 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
   if (o.axes[2]) {
     Equation& e = eq[2];
     e.lhs = derive(y[2]);
-    for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.effectiveness[2][i]);
+    for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.effectiveness[2][i], true, -1, i);
     if (o.fit_rotor_acceleration) {
-      for (int i = 0; i < 4; ++i) add(e, rate_smooth[i], true, &s.yaw_rotor_acceleration[i]);
+      for (int i = 0; i < 4; ++i) add(e, rate_smooth[i], true, &s.yaw_rotor_acceleration[i], true, -1, i);
     }
     if (o.fit_gyroscopic) add(e, rate_pairs[2], false, &s.gyroscopic_inertia_ratio[2], true, 2);
     if (o.fit_rotor_damping) add(e, smooth(product(speed_sum, y[2], -1.0)), false, &s.rotor_damping[2]);
@@ -812,7 +845,17 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
         if (std::fabs(x[jj]) > 10.0 * se) inferred[i] = x[jj] > 0.0 ? -1 : 1;
       }
     }
-    if (std::all_of(inferred.begin(), inferred.end(), [](int v) { return v != 0; })) {
+    // A quadrotor balances its spins, two each way: three signed rotors tell the fourth.
+    const int unknown = static_cast<int>(std::count(inferred.begin(), inferred.end(), 0));
+    const int sum = std::accumulate(inferred.begin(), inferred.end(), 0);
+    if (unknown == 1 && std::abs(sum) == 1) {
+      for (int& v : inferred) {
+        if (v == 0) v = -sum;
+      }
+      s.notes.push_back("one rotor's spin from the other three (two spin each way)");
+    }
+    if (std::all_of(inferred.begin(), inferred.end(), [](int v) { return v != 0; }) &&
+        std::accumulate(inferred.begin(), inferred.end(), 0) == 0) {
       spins = inferred;
       s.notes.push_back(Format("spins inferred from the yaw effectiveness (s_i = -sign G1_yaw,i): %+d %+d %+d %+d", spins[0],
                                spins[1], spins[2], spins[3]));
@@ -833,7 +876,7 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
     if (!o.axes[a]) continue;
     Equation& e = eq[a];
     e.lhs = derive(y[a]);
-    for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.effectiveness[a][i]);
+    for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.effectiveness[a][i], true, -1, i);
     if (o.fit_gyroscopic) add(e, rate_pairs[a], false, &s.gyroscopic_inertia_ratio[a], true, a);
     // roll: −(J_r/J_x) Ω_r q; pitch: +(J_r/J_y) Ω_r p
     if (use_rotor_gyro) add(e, smooth(product(net_pt1, y[a == 0 ? 1 : 0], a == 0 ? -1.0 : 1.0)), false, &s.rotor_inertia_ratio[a]);
@@ -855,7 +898,7 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       }
       add(e, sum, true, &s.specific_thrust[0]);
     } else {
-      for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.specific_thrust[i]);
+      for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.specific_thrust[i], true, -1, i);
     }
     if (o.fit_imu_position) {
       // r_x: ω_z ω_x − ω̇_y;  r_y: ω_z ω_y + ω̇_x;  r_z: −(ω_x² + ω_y²)

@@ -92,6 +92,9 @@ struct VehicleIdentificationOptions {
   /// A regressor whose part independent of the others is below this share of its size (after the filters)
   /// is not excited by the window: its parameter is left out and reported as not determined.
   double min_independent_excitation = 0.01;
+  /// A rotor whose (filtered) speed varies over the window by less than this share of its mean speed is not
+  /// excited: none of its parameters (G1, G2, c_T/m) is determined (its Ω̇ would be telemetry noise).
+  double min_rotor_speed_variation = 0.05;
   bool correct_for_correlation = true;  ///< Newey–West widening (else white-residual intervals)
   double correlated_pair_threshold = 0.9;  ///< |ρ| above which a pair of estimates is reported as correlated
   int max_iterations = 50;

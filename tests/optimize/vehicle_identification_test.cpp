@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -255,16 +256,6 @@ TEST(VehicleIdentification, RecoversTheAirframeOfASyntheticThrowWithinItsInterva
   const SyntheticThrow t = FlyThrow({});
   const VehicleIdentificationSummary s = IdentifyVehicle(t.log, ThrowWindow());
   ASSERT_TRUE(s.usable()) << s.FullReport();
-  {
-    double sx = 0, sz = 0, sa = 0; int m = 0;
-    for (std::size_t i = 1; i + 1 < t.log.time_s.size(); ++i) {
-      if (t.log.time_s[i] < 1.1 || t.log.time_s[i] > 1.95) continue;
-      auto d = t.log.gyro_B_rad_s[i] - 0.5 * (t.log.gyro_B_rad_s[i - 1] + t.log.gyro_B_rad_s[i + 1]);
-      auto da = t.log.specific_force_B_m_s2[i] - 0.5 * (t.log.specific_force_B_m_s2[i - 1] + t.log.specific_force_B_m_s2[i + 1]);
-      sx += d[0] * d[0]; sz += d[2] * d[2]; sa += da[2] * da[2]; ++m;
-    }
-    std::printf("DEBUG second difference rms x %.4f z %.4f accz %.3f\n", std::sqrt(sx / m), std::sqrt(sz / m), std::sqrt(sa / m));
-  }
   const Truth truth = TruthOf(t.airframe);
   int inside = 0, total = 0;
   for (const auto& [p, value] : Compared(s, t)) {
@@ -277,7 +268,6 @@ TEST(VehicleIdentification, RecoversTheAirframeOfASyntheticThrowWithinItsInterva
         << p->name << ": " << p->estimate.value << " vs truth " << value << " (SE " << p->estimate.standard_error << ")";
   }
   EXPECT_GE(inside, total - 2) << s.FullReport();
-  std::printf("%s\n", s.FullReport().c_str());
   // Useful precision: G1 and G2 within a few per cent, c_T/m (a noisy accelerometer) within 25 %.
   for (int a = 0; a < 3; ++a) {
     for (int i = 0; i < 4; ++i) {
@@ -308,7 +298,6 @@ TEST(VehicleIdentification, IntervalsCoverTheTruthAtAboutTheirLevelOverTwentyThr
   int inside = 0, total = 0, inside_rotor = 0, total_rotor = 0;
   double width = 0.0;
   std::map<std::string, int> misses;
-  std::map<std::string, double> zsum, esum, e2sum, sesum;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     ThrowOptions o;
     o.seed = 100 + seed;
@@ -320,10 +309,6 @@ TEST(VehicleIdentification, IntervalsCoverTheTruthAtAboutTheirLevelOverTwentyThr
       ASSERT_TRUE(p->determined) << seed << " " << p->name << ": " << p->why_not;
       const bool in = Inside(*p, value);
       if (!in) ++misses[p->name];
-      zsum[p->name] += std::pow((p->estimate.value - value) / p->estimate.standard_error, 2) / 20.0;
-      esum[p->name] += (p->estimate.value - value) / 20.0;
-      e2sum[p->name] += std::pow(p->estimate.value - value, 2) / 20.0;
-      sesum[p->name] += p->estimate.standard_error / 20.0;
       ++total;
       inside += in;
       if (index < 20) {  // G1, G2, c_T/m
@@ -338,10 +323,477 @@ TEST(VehicleIdentification, IntervalsCoverTheTruthAtAboutTheirLevelOverTwentyThr
   std::printf("[ coverage ] all parameters %d / %d = %.1f %%; G1, G2, c_T/m %d / %d = %.1f %% (mean half-width %.1f %% of "
               "the value)\n",
               inside, total, 100.0 * coverage, inside_rotor, total_rotor, 100.0 * rotor, 100.0 * width / total_rotor);
-  for (const auto& [name, z2] : zsum) std::printf("   %-40s misses %2d  mean z^2 %.2f  bias/rms %.2f  rms err/mean SE %.2f\n", name.c_str(), misses[name], z2, esum[name] / std::sqrt(e2sum[name]), std::sqrt(e2sum[name]) / sesum[name]);
+  std::string missed;
+  for (const auto& [name, count] : misses) missed += " " + name + " " + std::to_string(count) + ",";
+  std::printf("[ coverage ] misses of 20:%s\n", missed.c_str());
   EXPECT_GE(coverage, 0.80);
   EXPECT_GE(rotor, 0.80);
   EXPECT_LE(coverage, 0.995);  // not so wide that they say nothing
+}
+
+TEST(VehicleIdentification, SaysWhatAWindowDoesNotDetermineAndGivesItNoInterval) {
+  // Rotor 3 is never pulsed: it idles at 530 rad/s, so its Ω² is a constant and its Ω̇ telemetry noise.
+  ThrowOptions o;
+  o.pulse = {true, true, true, false};
+  const SyntheticThrow t = FlyThrow(o);
+  const VehicleIdentificationSummary s = IdentifyVehicle(t.log, ThrowWindow());
+  ASSERT_TRUE(s.usable());
+  for (const VehicleParameter* p : {&s.effectiveness[0][3], &s.effectiveness[1][3], &s.effectiveness[2][3],
+                                    &s.yaw_rotor_acceleration[3], &s.specific_thrust[3]}) {
+    EXPECT_FALSE(p->determined) << p->name;
+    EXPECT_FALSE(p->estimate.has_interval) << p->name;
+    EXPECT_NE(p->why_not.find("not excited"), std::string::npos) << p->name << ": " << p->why_not;
+  }
+  const Truth truth = TruthOf(t.airframe);
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(s.effectiveness[a][i].determined) << s.effectiveness[a][i].name;
+      EXPECT_NEAR(s.effectiveness[a][i].estimate.value, truth.g1(a, i), 0.1 * std::fabs(truth.g1(a, i)));
+    }
+  }
+  EXPECT_NE(s.effectiveness[0][3].why_not.find("rotor 3's speed varies by only"), std::string::npos)
+      << s.effectiveness[0][3].why_not;
+  // The spin of the idle rotor follows from the other three (two spin each way), so the rotors' gyroscopic
+  // term stays in the model.
+  EXPECT_EQ(s.spin_directions, (std::array<int, 4>{-1, 1, 1, -1}));
+  // With the speed check off, the collinearity check still finds Ω_3² to be the offset over again.
+  VehicleIdentificationOptions collinear = ThrowWindow();
+  collinear.min_rotor_speed_variation = 0.0;
+  const VehicleIdentificationSummary c = IdentifyVehicle(t.log, collinear);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_FALSE(c.effectiveness[a][3].determined);
+    EXPECT_NE(c.effectiveness[a][3].why_not.find("offset"), std::string::npos) << c.effectiveness[a][3].why_not;
+  }
+  std::printf("[ undetermined ] %s: %s\n", s.effectiveness[0][3].name.c_str(), s.effectiveness[0][3].why_not.c_str());
+  // Options the fit was not asked for say so too.
+  VehicleIdentificationOptions no_thrust = ThrowWindow();
+  no_thrust.axes[3] = false;
+  const VehicleIdentificationSummary u = IdentifyVehicle(t.log, no_thrust);
+  EXPECT_FALSE(u.specific_thrust[0].determined);
+  EXPECT_NE(u.specific_thrust[0].why_not.find("not fitted"), std::string::npos);
+}
+
+TEST(VehicleIdentification, TheGyroscopicTermMattersOnATumblingThrow) {
+  const SyntheticThrow t = FlyThrow({});
+  const VehicleIdentificationSummary with = IdentifyVehicle(t.log, ThrowWindow());
+  VehicleIdentificationOptions o = ThrowWindow();
+  o.fit_gyroscopic = false;
+  const VehicleIdentificationSummary without = IdentifyVehicle(t.log, o);
+  const Truth truth = TruthOf(t.airframe);
+  double worst_with = 0.0, worst_without = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    // ω × Jω is many times the noise on every axis of this throw ...
+    EXPECT_GT(with.axes[a].gyroscopic_rms, 2.0 * with.axes[a].noise) << a;
+    // ... and left out, the residual grows and the effectiveness absorbs it.
+    EXPECT_GT(without.axes[a].rmse, 1.5 * with.axes[a].rmse) << a;
+    for (int i = 0; i < 4; ++i) {
+      worst_with = std::max(worst_with, std::fabs(with.effectiveness[a][i].estimate.value / truth.g1(a, i) - 1.0));
+      worst_without = std::max(worst_without, std::fabs(without.effectiveness[a][i].estimate.value / truth.g1(a, i) - 1.0));
+    }
+  }
+  EXPECT_GT(worst_without, 2.0 * worst_with);
+  std::printf("[ gyroscopic ] RMS of the term / residual noise: roll %.1f / %.2f, pitch %.1f / %.2f, yaw %.1f / %.2f rad/s^2; "
+              "residual RMS without it %.2f, %.2f, %.2f; worst G1 error %.1f %% with, %.1f %% without\n",
+              with.axes[0].gyroscopic_rms, with.axes[0].noise, with.axes[1].gyroscopic_rms, with.axes[1].noise,
+              with.axes[2].gyroscopic_rms, with.axes[2].noise, without.axes[0].rmse, without.axes[1].rmse, without.axes[2].rmse,
+              100.0 * worst_with, 100.0 * worst_without);
+}
+
+TEST(VehicleIdentification, ReplayOfTheIdentifiedModelFollowsTheSyntheticRates) {
+  ThrowOptions o;
+  o.duration_s = 4.0;
+  o.closed_loop = true;
+  const SyntheticThrow t = FlyThrow(o);
+  const VehicleIdentificationSummary s = IdentifyVehicle(t.log, ThrowWindow());
+  ReplayOptions r;
+  r.start_s = 1.1;
+  r.end_s = 3.9;
+  const ReplaySummary own = ReplayFit(s.Model(), t.log, r);
+  EXPECT_GE(own.horizons, 54);  // 2.8 s of 50 ms horizons
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GT(own.fit_percent[static_cast<std::size_t>(a)], 90.0) << own.BriefReport();
+    EXPECT_GT(own.fit_percent[static_cast<std::size_t>(a)], own.hold_fit_percent[static_cast<std::size_t>(a)] + 20.0);
+  }
+  // A model with the wrong layout (roll effectiveness of the wrong sign) does not.
+  VehicleModel wrong = s.Model();
+  wrong.effectiveness_rad_s2_per_rad2_s2.row(0) *= -1.0;
+  EXPECT_LT(ReplayFit(wrong, t.log, r).fit_percent[0], own.hold_fit_percent[0]);
+  std::printf("[ replay ] synthetic, fitted on the throw, replayed 1.1-3.9 s: %s\n", own.BriefReport().c_str());
+}
+
+TEST(VehicleIdentification, AnEightSecondLogTakesUnderASecond) {
+  ThrowOptions o;
+  o.duration_s = 8.0;
+  o.closed_loop = true;
+  const SyntheticThrow t = FlyThrow(o);
+  ASSERT_GE(t.log.time_s.size(), 4000u);
+  VehicleIdentificationOptions all;
+  all.start_s = 1.1;
+  const auto started = std::chrono::steady_clock::now();
+  const VehicleIdentificationSummary s = IdentifyVehicle(t.log, all);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_TRUE(s.usable());
+  EXPECT_LT(seconds, 1.0);
+  // The closed loop after the throw (commands from the rates) does not bias the measured-speed regression.
+  const Truth truth = TruthOf(t.airframe);
+  int inside = 0;
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < 4; ++i) inside += Inside(s.effectiveness[a][i], truth.g1(a, i));
+  }
+  EXPECT_GE(inside, 10);
+  std::printf("[ speed ] %zu samples (%.1f s at 504 Hz) identified in %.0f ms (%d Ceres iterations); %d of 12 G1 inside\n",
+              t.log.time_s.size(), t.log.time_s.back(), 1e3 * seconds, s.iterations, inside);
+}
+
+TEST(VehicleIdentification, RefusesBadOptionsAndLogs) {
+  const SyntheticThrow t = FlyThrow({});
+  VehicleIdentificationOptions o = ThrowWindow();
+  o.derivative_cutoff_hz = 300.0;  // above the log's Nyquist frequency
+  EXPECT_THROW(IdentifyVehicle(t.log, o), std::invalid_argument);
+  o = ThrowWindow();
+  o.end_s = o.start_s;
+  EXPECT_THROW(IdentifyVehicle(t.log, o), std::invalid_argument);
+  o = ThrowWindow();
+  o.spin_directions = {1, 2, 1, 1};
+  EXPECT_THROW(IdentifyVehicle(t.log, o), std::invalid_argument);
+  VehicleLog gap = t.log;
+  for (std::size_t k = 500; k < gap.time_s.size(); ++k) gap.time_s[k] += 0.01;  // a 10 ms hole
+  EXPECT_THROW(IdentifyVehicle(gap, ThrowWindow()), std::invalid_argument);
+  VehicleLog short_rotors = t.log;
+  short_rotors.rotor_speed_rad_s.pop_back();
+  EXPECT_THROW(IdentifyVehicle(short_rotors, ThrowWindow()), std::invalid_argument);
+  VehicleLog nan = t.log;
+  nan.gyro_B_rad_s[700].x() = std::nan("");
+  EXPECT_THROW(IdentifyVehicle(nan, ThrowWindow()), std::invalid_argument);
+  o = ThrowWindow();
+  o.start_s = 1.90;  // 25 samples left after the filters settle
+  EXPECT_THROW(IdentifyVehicle(t.log, o), std::invalid_argument);
+  ReplayOptions r;
+  r.start_s = 1.9;
+  r.end_s = 1.92;
+  EXPECT_THROW(ReplayFit(VehicleModel{}, t.log, r), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The real throws.
+
+const char* kLog258 = "data/flight-logs/LOG00258_flight.csv";
+const char* kLog262 = "data/flight-logs/LOG00262_flight.csv";
+
+// A tiny reader of the shared CSV: columns by header name.
+VehicleLog ReadFlightLog(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> column;
+  {
+    std::stringstream header(line);
+    std::string name;
+    for (std::size_t i = 0; std::getline(header, name, ','); ++i) column[name] = i;
+  }
+  auto at = [&](const std::vector<double>& row, const std::string& name) { return row.at(column.at(name)); };
+  VehicleLog log;
+  log.gyro_lowpass_cutoff_hz = 100.0;  // PROVENANCE.md: gyro low-pass 1 = PT1 at 100 Hz, the logged gyro after it
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) row.push_back(std::stod(cell));
+    log.time_s.push_back(at(row, "time_s"));
+    log.gyro_B_rad_s.emplace_back(at(row, "gyro_x_rad_s"), at(row, "gyro_y_rad_s"), at(row, "gyro_z_rad_s"));
+    log.specific_force_B_m_s2.emplace_back(at(row, "acc_x_m_s2"), at(row, "acc_y_m_s2"), at(row, "acc_z_m_s2"));
+    log.rotor_speed_rad_s.emplace_back(at(row, "omega0_rad_s"), at(row, "omega1_rad_s"), at(row, "omega2_rad_s"),
+                                       at(row, "omega3_rad_s"));
+  }
+  return log;
+}
+
+// The throw: released at ~1.04 s (the hand's last push), free fall with every motor pulsed in turn from
+// 1.44 s, closed loop from ~1.9 s. The window starts after the release; the filters' settling takes its first
+// 78 ms, so the free fall before the pulses (tumbling at ~10 rad/s, motors idle) is in it.
+VehicleIdentificationOptions RealThrowWindow() {
+  VehicleIdentificationOptions o;
+  o.start_s = 1.1;
+  o.end_s = 1.95;
+  return o;
+}
+
+struct RealLogs {
+  VehicleLog log[2];
+  VehicleIdentificationSummary throw_fit[2];
+};
+
+const RealLogs& Real() {
+  static const RealLogs logs = [] {
+    RealLogs r;
+    r.log[0] = ReadFlightLog(test::SharedPath(kLog258));
+    r.log[1] = ReadFlightLog(test::SharedPath(kLog262));
+    for (int i = 0; i < 2; ++i) r.throw_fit[i] = IdentifyVehicle(r.log[i], RealThrowWindow());
+    return r;
+  }();
+  return logs;
+}
+
+#define REQUIRE_REAL_LOGS()                                \
+  QUADTUNE_REQUIRE_SHARED_FILE(test::SharedPath(kLog258)); \
+  QUADTUNE_REQUIRE_SHARED_FILE(test::SharedPath(kLog262))
+
+std::string EffectivenessTable(const VehicleIdentificationSummary& s) {
+  std::string text;
+  char line[256];
+  const char* axes[3] = {"roll ", "pitch", "yaw  "};
+  for (int a = 0; a < 3; ++a) {
+    std::snprintf(line, sizeof line, "    G1 %s [1e-6]:", axes[a]);
+    text += line;
+    for (int i = 0; i < 4; ++i) {
+      const Estimate& e = s.effectiveness[a][i].estimate;
+      std::snprintf(line, sizeof line, "  %+7.2f [%+7.2f, %+7.2f]", 1e6 * e.value, 1e6 * e.lower_95, 1e6 * e.upper_95);
+      text += line;
+    }
+    text += "\n";
+  }
+  text += "    G2 yaw   [1e-3]:";
+  for (int i = 0; i < 4; ++i) {
+    const Estimate& e = s.yaw_rotor_acceleration[i].estimate;
+    std::snprintf(line, sizeof line, "  %+7.3f [%+7.3f, %+7.3f]", 1e3 * e.value, 1e3 * e.lower_95, 1e3 * e.upper_95);
+    text += line;
+  }
+  text += "\n    c_T/m    [1e-7]:";
+  for (int i = 0; i < 4; ++i) {
+    const VehicleParameter& p = s.specific_thrust[i];
+    std::snprintf(line, sizeof line, "  %+7.2f [%+7.2f, %+7.2f]", 1e7 * p.estimate.value, 1e7 * p.estimate.lower_95,
+                  1e7 * p.estimate.upper_95);
+    text += p.determined ? line : "  (not determined)";
+  }
+  return text + "\n";
+}
+
+TEST(VehicleIdentificationRealLogs, SignsAreTheQuadXLayoutInBetaflightOrderAndTheGyroIsFlu) {
+  REQUIRE_REAL_LOGS();
+  // Betaflight QUAD-X: 0 rear-right, 1 front-right, 2 rear-left, 3 front-left. With the gyro in FLU axes
+  // (x nose, y left, z up): the right rotors roll the body negative, the rear ones pitch it positive (nose
+  // down about +y), and a rotor's drag yaws the body against its spin. The logs show exactly that, so the
+  // logged gyro is FLU (in FRD the rear rotors would pitch it negative), and rotors 0 and 3 (yaw +) spin
+  // clockwise seen from above: Betaflight's default "props in" directions.
+  const int roll[4] = {-1, -1, 1, 1}, pitch[4] = {1, -1, 1, -1}, yaw[4] = {1, -1, -1, 1};
+  for (int l = 0; l < 2; ++l) {
+    const VehicleIdentificationSummary& s = Real().throw_fit[l];
+    ASSERT_TRUE(s.usable()) << s.FullReport();
+    for (int i = 0; i < 4; ++i) {
+      const int expected[3] = {roll[i], pitch[i], yaw[i]};
+      for (int a = 0; a < 3; ++a) {
+        const VehicleParameter& p = s.effectiveness[a][i];
+        ASSERT_TRUE(p.determined) << p.name << ": " << p.why_not;
+        EXPECT_GT(expected[a] * p.estimate.lower_95, 0.0) << p.name;  // the whole interval on the right side
+        EXPECT_GT(expected[a] * p.estimate.upper_95, 0.0) << p.name;
+      }
+      // The rotor's reaction when it speeds up has the sign of its drag torque (both −s_i).
+      EXPECT_GT(yaw[i] * s.yaw_rotor_acceleration[i].estimate.lower_95, 0.0) << i;
+    }
+    EXPECT_EQ(s.spin_directions, (std::array<int, 4>{-1, 1, 1, -1}));
+    // The accelerometer is z up too: +g standing still before the throw.
+    double mean_z = 0.0;
+    int count = 0;
+    for (std::size_t k = 0; k < Real().log[l].time_s.size() && Real().log[l].time_s[k] < 0.5; ++k, ++count) {
+      mean_z += Real().log[l].specific_force_B_m_s2[k].z();
+    }
+    EXPECT_NEAR(mean_z / count, 9.8, 0.5);
+    std::printf("[ %s throw %.2f-%.2f s, %.0f ms ]\n%s", l == 0 ? "LOG00258" : "LOG00262", s.window_start_s, s.window_end_s,
+                1e3 * s.total_time_s, EffectivenessTable(s).c_str());
+    std::printf("    J_y/J_x %.3f +- %.3f, J_z/J_x %.3f +- %.3f, J_xz/J_x %.3f +- %.3f, J_r/J_x %.2g, J_r/J_y %.2g, "
+                "accelerometer z %.1f mm, rotor delay %.2f ms +- %.2f\n",
+                s.inertia_ratio[0].estimate.value, s.inertia_ratio[0].estimate.upper_95 - s.inertia_ratio[0].estimate.value,
+                s.inertia_ratio[1].estimate.value, s.inertia_ratio[1].estimate.upper_95 - s.inertia_ratio[1].estimate.value,
+                s.inertia_ratio[3].estimate.value, s.inertia_ratio[3].estimate.upper_95 - s.inertia_ratio[3].estimate.value,
+                s.rotor_inertia_ratio[0].estimate.value, s.rotor_inertia_ratio[1].estimate.value,
+                1e3 * s.imu_position_B_m[2].estimate.value, 1e3 * s.rotor_delay_s.estimate.value,
+                1e3 * (s.rotor_delay_s.estimate.upper_95 - s.rotor_delay_s.estimate.value));
+  }
+}
+
+TEST(VehicleIdentificationRealLogs, TheTwoThrowsAgreeWhereTheVehicleIsTheSame) {
+  REQUIRE_REAL_LOGS();
+  const VehicleIdentificationSummary &a = Real().throw_fit[0], &b = Real().throw_fit[1];
+  auto z = [](const VehicleParameter& p, const VehicleParameter& q) {
+    return (p.estimate.value - q.estimate.value) / std::hypot(p.estimate.standard_error, q.estimate.standard_error);
+  };
+  std::string text;
+  char line[160];
+  for (int x = 0; x < 3; ++x) {
+    for (int i = 0; i < 4; ++i) {
+      std::snprintf(line, sizeof line, " %s %+.1f", a.effectiveness[x][i].name.c_str(), z(a.effectiveness[x][i], b.effectiveness[x][i]));
+      text += line;
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    std::snprintf(line, sizeof line, " G2 %d %+.1f", i, z(a.yaw_rotor_acceleration[i], b.yaw_rotor_acceleration[i]));
+    text += line;
+  }
+  std::printf("[ 258 vs 262 ] difference / combined SE:%s\n", text.c_str());
+  // Roll and yaw effectiveness and the rotors' reaction: the same within 2.5 combined standard errors (the
+  // combined 99 % interval).
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LT(std::fabs(z(a.effectiveness[0][i], b.effectiveness[0][i])), 2.5) << i;
+    EXPECT_LT(std::fabs(z(a.effectiveness[2][i], b.effectiveness[2][i])), 2.5) << i;
+    EXPECT_LT(std::fabs(z(a.yaw_rotor_acceleration[i], b.yaw_rotor_acceleration[i])), 2.5) << i;
+  }
+  // Pitch differs beyond the intervals on three rotors (12 % at most), and so does the inertia tensor's
+  // J_xz/J_x (0.083 against 0.117): the mass distribution along x changed between the throws (a battery
+  // that moved under its strap). Each log's intervals describe its own noise, not that change.
+  for (int i = 0; i < 4; ++i) {
+    const double p = a.effectiveness[1][i].estimate.value, q = b.effectiveness[1][i].estimate.value;
+    EXPECT_LT(std::fabs(p - q), 0.15 * std::fabs(p + q) / 2.0) << i;
+  }
+  EXPECT_GT(std::fabs(z(a.inertia_ratio[3], b.inertia_ratio[3])), 3.0);
+  // What the vehicle is, not how it was loaded: the inertia ratios J_y/J_x, J_z/J_x within 10 %, the
+  // accelerometer 11-12 mm below the centre of mass in both, and one c_T/m. The throw's accelerometer
+  // determines c_T/m poorly (258: 4.2e-7 [3.0, 5.4]e-7 shared; per rotor the offset of the accelerometer is
+  // nearly confounded with it): the whole flight, whose hover holds the weight, determines it to 5 %.
+  EXPECT_NEAR(a.inertia_ratio[0].estimate.value, b.inertia_ratio[0].estimate.value, 0.1);
+  EXPECT_NEAR(a.inertia_ratio[1].estimate.value, b.inertia_ratio[1].estimate.value, 0.15);
+  EXPECT_LT(std::fabs(z(a.imu_position_B_m[2], b.imu_position_B_m[2])), 2.0);
+  VehicleIdentificationOptions shared;
+  shared.start_s = 1.1;
+  shared.end_s = 8.25;  // before the catches at 8.30 s (258) and 8.62 s (262)
+  shared.shared_thrust = true;
+  const VehicleIdentificationSummary ca = IdentifyVehicle(Real().log[0], shared), cb = IdentifyVehicle(Real().log[1], shared);
+  EXPECT_LT(std::fabs(z(ca.specific_thrust[0], cb.specific_thrust[0])), 2.0);
+  // ... which holds the vehicle at the logs' hover speed (1900-2000 rad/s): 4 (c_T/m) Ω² = g.
+  for (const auto* c : {&ca, &cb}) {
+    const double hover = std::sqrt(9.81 / (4.0 * c->specific_thrust[0].estimate.value));
+    EXPECT_GT(hover, 1850.0);
+    EXPECT_LT(hover, 2100.0);
+  }
+  std::printf("[ 258 vs 262 ] shared c_T/m (whole flights) %.3g [%.3g, %.3g] and %.3g [%.3g, %.3g] m/s^2 per (rad/s)^2\n",
+              ca.specific_thrust[0].estimate.value, ca.specific_thrust[0].estimate.lower_95, ca.specific_thrust[0].estimate.upper_95,
+              cb.specific_thrust[0].estimate.value, cb.specific_thrust[0].estimate.lower_95, cb.specific_thrust[0].estimate.upper_95);
+}
+
+TEST(VehicleIdentificationRealLogs, EachThrowsModelPredictsTheOtherThrowsRates) {
+  REQUIRE_REAL_LOGS();
+  // Fit on one log's throw, replay 50 ms horizons of the other's. Floor: 90 % on every axis and 20 points above
+  // "the rate holds". Both directions give 94-98 %; the fit peaks at the identified model (0.9x or 1.1x G1 and
+  // G2 score lower), and a model 30 % off (0.7x or 1.3x), without its gyroscopic term or without G2 falls below
+  // the floor on some axis (checked here): the floor tells a model that is right to about 20 % from one that
+  // is not.
+  ReplayOptions r;
+  r.start_s = 1.1;
+  r.end_s = 1.95;
+  for (int from = 0; from < 2; ++from) {
+    const int to = 1 - from;
+    const VehicleModel model = Real().throw_fit[from].Model();
+    const ReplaySummary own = ReplayFit(model, Real().log[from], r);
+    const ReplaySummary cross = ReplayFit(model, Real().log[to], r);
+    for (int a = 0; a < 3; ++a) {
+      const auto x = static_cast<std::size_t>(a);
+      EXPECT_GT(cross.fit_percent[x], 90.0) << cross.BriefReport();
+      EXPECT_GT(cross.fit_percent[x], cross.hold_fit_percent[x] + 20.0) << cross.BriefReport();
+    }
+    auto worst = [&](const VehicleModel& m) {
+      const ReplaySummary x = ReplayFit(m, Real().log[to], r);
+      return *std::min_element(x.fit_percent.begin(), x.fit_percent.end());
+    };
+    std::string scan;
+    for (double f : {0.7, 0.9, 1.1, 1.3}) {
+      VehicleModel scaled = model;
+      scaled.effectiveness_rad_s2_per_rad2_s2 *= f;
+      scaled.yaw_rotor_acceleration *= f;
+      const double w = worst(scaled);
+      if (f == 0.7 || f == 1.3) {
+        EXPECT_LT(w, 90.0) << f;
+      }
+      EXPECT_LT(w, *std::min_element(cross.fit_percent.begin(), cross.fit_percent.end())) << f;
+      char text[64];
+      std::snprintf(text, sizeof text, " x%.1f: %.1f %%", f, w);
+      scan += text;
+    }
+    VehicleModel no_gyro = model, no_g2 = model;
+    no_gyro.gyroscopic.setZero();
+    no_g2.yaw_rotor_acceleration.setZero();
+    EXPECT_LT(worst(no_gyro), 90.0);
+    EXPECT_LT(worst(no_g2), 90.0);
+    std::printf("[ replay ] fit on %s, throw window:\n    own   %s\n    cross %s\n    worst axis on the other log:%s; "
+                "without the gyroscopic term %.1f %%, without G2 %.1f %%\n",
+                from == 0 ? "258" : "262", own.BriefReport().c_str(), cross.BriefReport().c_str(), scan.c_str(), worst(no_gyro),
+                worst(no_g2));
+  }
+}
+
+TEST(VehicleIdentificationRealLogs, TheWholeFlightGivesAModelOfTheHoverToo) {
+  REQUIRE_REAL_LOGS();
+  // The throw's model predicts the throw but not the closed-loop hover: there the four rotors' G1 Ω² nearly
+  // cancel, and errors of a few per cent in each leave a trim error of tens of rad/s^2. Fitted on the whole
+  // flight (release to landing) the model predicts both, on the other log too.
+  const double end[2] = {8.25, 8.55};  // before the catch (8.30 s, 8.62 s)
+  ReplayOptions hover;
+  hover.start_s = 1.95;
+  hover.end_s = 8.2;
+  VehicleIdentificationSummary whole[2];
+  for (int l = 0; l < 2; ++l) {
+    VehicleIdentificationOptions o;
+    o.start_s = 1.1;
+    o.end_s = end[l];
+    whole[l] = IdentifyVehicle(Real().log[l], o);
+    ASSERT_TRUE(whole[l].usable());
+    EXPECT_LT(whole[l].total_time_s, 1.0);
+  }
+  for (int from = 0; from < 2; ++from) {
+    const ReplaySummary throw_model = ReplayFit(Real().throw_fit[from].Model(), Real().log[1 - from], hover);
+    const ReplaySummary whole_model = ReplayFit(whole[from].Model(), Real().log[1 - from], hover);
+    for (int a = 0; a < 3; ++a) {
+      const auto x = static_cast<std::size_t>(a);
+      EXPECT_GT(whole_model.fit_percent[x], 70.0) << whole_model.BriefReport();
+      EXPECT_GT(whole_model.fit_percent[x], whole_model.hold_fit_percent[x]) << whole_model.BriefReport();
+    }
+    std::printf("[ replay ] hover 1.95-8.2 s of %s:\n    throw model of %s  %s\n    whole-flight model  %s\n",
+                from == 0 ? "262" : "258", from == 0 ? "258" : "262", throw_model.BriefReport().c_str(),
+                whole_model.BriefReport().c_str());
+    std::printf("    whole-flight fit of %s (%.0f ms):\n%s", from == 0 ? "258" : "262", 1e3 * whole[from].total_time_s,
+                EffectivenessTable(whole[from]).c_str());
+  }
+}
+
+TEST(VehicleIdentificationRealLogs, TheGyroscopicTermMattersOnTheRealThrows) {
+  REQUIRE_REAL_LOGS();
+  for (int l = 0; l < 2; ++l) {
+    const VehicleIdentificationSummary& with = Real().throw_fit[l];
+    VehicleIdentificationOptions o = RealThrowWindow();
+    o.fit_gyroscopic = false;
+    const VehicleIdentificationSummary without = IdentifyVehicle(Real().log[l], o);
+    // Pitch (the largest term: (J_z − J_x)/J_y r p with r p ~ 30-60 rad^2/s^2) and yaw: far above the noise.
+    EXPECT_GT(with.axes[1].gyroscopic_rms, 3.0 * with.axes[1].noise);
+    EXPECT_GT(with.axes[2].gyroscopic_rms, 2.0 * with.axes[2].noise);
+    EXPECT_GT(without.axes[1].rmse, 2.0 * with.axes[1].rmse);
+    ReplayOptions r;
+    r.start_s = 1.1;
+    r.end_s = 1.95;
+    const ReplaySummary a = ReplayFit(with.Model(), Real().log[1 - l], r), b = ReplayFit(without.Model(), Real().log[1 - l], r);
+    EXPECT_GT(a.fit_percent[1], b.fit_percent[1] + 5.0);
+    std::printf("[ gyroscopic ] %s: term RMS / noise roll %.1f / %.1f, pitch %.1f / %.1f, yaw %.1f / %.1f rad/s^2; residual "
+                "RMS with %.1f %.1f %.1f, without %.1f %.1f %.1f; cross replay pitch %.1f %% with, %.1f %% without\n",
+                l == 0 ? "258" : "262", with.axes[0].gyroscopic_rms, with.axes[0].noise, with.axes[1].gyroscopic_rms,
+                with.axes[1].noise, with.axes[2].gyroscopic_rms, with.axes[2].noise, with.axes[0].rmse, with.axes[1].rmse,
+                with.axes[2].rmse, without.axes[0].rmse, without.axes[1].rmse, without.axes[2].rmse, a.fit_percent[1],
+                b.fit_percent[1]);
+  }
+}
+
+TEST(VehicleIdentificationRealLogs, AWindowWithoutMotorThreesPulseDoesNotDetermineIt) {
+  REQUIRE_REAL_LOGS();
+  // From 1.35 s (every motor idle after spinning down from the throw) to 1.74 s (motor 3 pulses from 1.7431 s).
+  VehicleIdentificationOptions o = RealThrowWindow();
+  o.start_s = 1.35;
+  o.end_s = 1.74;
+  const VehicleIdentificationSummary s = IdentifyVehicle(Real().log[0], o);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_FALSE(s.effectiveness[a][3].determined) << s.effectiveness[a][3].name;
+    EXPECT_FALSE(s.effectiveness[a][3].estimate.has_interval);
+    EXPECT_NE(s.effectiveness[a][3].why_not.find("rotor 3's speed varies by only"), std::string::npos);
+    EXPECT_TRUE(s.effectiveness[a][0].determined);
+  }
+  EXPECT_FALSE(s.yaw_rotor_acceleration[3].determined);
+  std::printf("[ undetermined ] 258 before motor 3's pulse: %s: %s\n", s.effectiveness[0][3].name.c_str(),
+              s.effectiveness[0][3].why_not.c_str());
 }
 
 }  // namespace
