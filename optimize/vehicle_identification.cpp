@@ -12,12 +12,24 @@
 //   physics is the model's (not in the hand before a throw), so the first samples of the window, until H's
 //   impulse response has died down (99.9 % of its mass), are left out.
 // - The parameters are the coefficients of regressor columns scaled to unit RMS (Ceres sees O(1) numbers);
-//   τ is in ms inside. The model is linear in everything but τ, so a grid over τ with linear least squares at
-//   every node gives the start, and Ceres then frees all parameters with a robust loss per sample.
+//   τ is in ms inside. The model is linear in everything but τ and the inertia ratios, so a grid over τ with
+//   linear least squares at every node (free k) gives the start, the ratios nearest to those k start the
+//   rigid-body term, and Ceres then frees all parameters with a robust loss per sample (inside the residual,
+//   so that one residual block can hold 64 samples).
+// - ω × Jω of a rigid body in the gyro's axes, which need not be its principal axes: −J̃⁻¹(ω × J̃ω) with
+//   J̃ = J/J_x of five ratios, all six products of rates. On the logs J_xz/J_x ≈ 0.1 halves the pitch
+//   residual and makes the two throws' offsets agree.
+// - What a window cannot determine is found before fitting: a rotor whose speed hardly varies (its Ω̇ would
+//   be telemetry noise, its Ω² a constant), then, one at a time, a column whose part independent of the others
+//   is under 1 % of it. Those parameters are left out, with the reason, and get no interval.
 // - Intervals: the filters make the residuals correlated over ~fs/f_H samples, so (JᵀJ)⁻¹ from
-//   ceres::Covariance alone would be far too narrow. It is the bread of a Newey–West sandwich
-//   C·(Σ_l w_l Σ_k g_k g_{k+l}ᵀ)·C with g_k the gradient of sample k (all axes: their residuals at one instant
-//   may share a cause) and Bartlett weights, computed as the sum of outer products of moving sums of g.
+//   ceres::Covariance alone would be far too narrow. It is the bread C of a sandwich C·M·C, M from a noise
+//   model: white measurement noise through each equation's known filter chain F (D·H for the gyro, A·H·PT1
+//   for the accelerometer), M = Σ_e σ_e² JᵀF FᵀJ, σ_e² from the residuals net of what the fit absorbs. A
+//   Newey–West estimate (Bartlett weights over a few filter time constants, from the per-sample gradients of
+//   all equations) replaces it wherever it is larger: real residuals hold unmodelled dynamics as well. The
+//   noise model matters: Newey–West alone, on the ~40 effective samples of a throw, gives intervals ~1.5x too
+//   narrow (a 20-throw coverage of 84 %; with the noise model 93 %).
 #include "optimize/vehicle_identification.hpp"
 
 #include <algorithm>
@@ -781,6 +793,8 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       hi = std::max(hi, filtered[static_cast<std::size_t>(k)]);
       mean += filtered[static_cast<std::size_t>(k)] / static_cast<double>(rows.size());
     }
+    s.rotor_speed_range_rad_s[i] = hi - lo;
+    s.rotor_speed_mean_rad_s[i] = mean;
     if (hi - lo < o.min_rotor_speed_variation * std::fabs(mean)) {
       rotor_excited[i] = false;
       rotor_why[i] = Format("not excited: rotor %d's speed varies by only %.0f rad/s (%.1f %% of its mean %.0f rad/s) over the "
@@ -1084,8 +1098,8 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
   }
   // Coordinates of the covariance: each equation's θ, then τ, then the ratios.
   struct Coordinate {
-    VehicleParameter* target;  // nullptr for the ratios (handled apart)
-    double scale;              // physical = inside / scale
+    VehicleParameter* target;
+    double scale;  // physical = inside / scale
   };
   std::vector<double*> blocks;
   std::vector<Coordinate> coordinates;
@@ -1529,7 +1543,9 @@ namespace {
 std::string ParameterText(const VehicleParameter& p) {
   if (!p.determined) return Format("%-38s not determined: %s", p.name.c_str(), p.why_not.c_str());
   const Estimate& e = p.estimate;
-  return Format("%-38s %11.4g  [%11.4g, %11.4g]  %s", p.name.c_str(), e.value, e.lower_95, e.upper_95, p.unit.c_str());
+  const bool weak = e.upper_95 - e.value > std::fabs(e.value);
+  return Format("%-38s %11.4g  [%11.4g, %11.4g]  %s%s", p.name.c_str(), e.value, e.lower_95, e.upper_95, p.unit.c_str(),
+                weak ? "  (weak: interval wider than the value)" : "");
 }
 
 }  // namespace
@@ -1582,6 +1598,9 @@ std::string VehicleIdentificationSummary::FullReport() const {
                    f.parameters, f.condition_number, f.condition_number_all, f.signal_rms, f.rmse, f.r_squared, f.noise,
                    f.outliers, f.residual_correlation, f.interval_inflation, f.gyroscopic_rms, f.rotor_gyroscopic_rms);
   }
+  text += Format("rotors' speed range over the window: %.0f, %.0f, %.0f, %.0f rad/s (means %.0f, %.0f, %.0f, %.0f)\n",
+                 rotor_speed_range_rad_s[0], rotor_speed_range_rad_s[1], rotor_speed_range_rad_s[2], rotor_speed_range_rad_s[3],
+                 rotor_speed_mean_rad_s[0], rotor_speed_mean_rad_s[1], rotor_speed_mean_rad_s[2], rotor_speed_mean_rad_s[3]);
   text += "parameters (value [95 % interval]):\n";
   for (const VehicleParameter* p : Parameters()) {
     text += "  ";

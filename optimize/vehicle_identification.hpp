@@ -24,15 +24,16 @@
 // How (vehicle_identification.cpp explains why):
 //   1. the same filters on both sides of each equation: the regressors go through the gyro's PT1 (so its lag,
 //      1/(2π f_c) = 1.6 ms at 100 Hz, stays out of the effectiveness; the accelerometer gets it too), then
-//      everything through one second-order Butterworth low-pass (derivative_cutoff_hz); ω̇ and Ω̇ are central
-//      differences of the low-passed signals and the other regressors get the matching 3-point average;
-//   2. linear least squares per axis over a grid of telemetry delays τ; the regressors the window does not
-//      excite (collinear with others, or a rotor that does not move) are left out and reported;
+//      everything through one second-order Butterworth low-pass (derivative_cutoff_hz, 25 Hz); ω̇ and Ω̇ are
+//      central differences of the low-passed signals and the other regressors get the matching 3-point mean;
+//   2. what the window does not excite is left out and reported: a rotor whose speed hardly varies, a column
+//      that is (nearly) a combination of the others; then linear least squares per axis over a grid of
+//      telemetry delays τ;
 //   3. Ceres on the filtered equations of all axes together (τ and the inertia ratios shared), each sample's
 //      residual whitened by its axis' noise and robustified (Huber by default);
-//   4. intervals: ceres::Covariance (the bread), widened for the residuals' correlation in time (the filters
-//      make them correlated) by a Newey–West sandwich over lags up to a few filter time constants; derived
-//      quantities (k from the inertia ratios) by the delta method.
+//   4. intervals: ceres::Covariance (the bread) in a sandwich with the filters' noise model, widened to a
+//      Newey–West estimate where the residuals are more correlated than filtered noise; derived quantities
+//      (k from the inertia ratios) by the delta method. On synthetic throws they cover the truth at ~93 %.
 // Only the ratios above are determined: without a mass, a geometry or a known inertia the log cannot give
 // J, c_T, c_Q, J_r or the arm lengths themselves (Summary::not_determined_by_any_log).
 #pragma once
@@ -95,7 +96,8 @@ struct VehicleIdentificationOptions {
   /// A rotor whose (filtered) speed varies over the window by less than this share of its mean speed is not
   /// excited: none of its parameters (G1, G2, c_T/m) is determined (its Ω̇ would be telemetry noise).
   double min_rotor_speed_variation = 0.05;
-  bool correct_for_correlation = true;  ///< Newey–West widening (else white-residual intervals)
+  /// Intervals from the sandwich for correlated residuals (noise model, Newey–West); false: white residuals.
+  bool correct_for_correlation = true;
   double correlated_pair_threshold = 0.9;  ///< |ρ| above which a pair of estimates is reported as correlated
   int max_iterations = 50;
 
@@ -175,6 +177,8 @@ struct VehicleIdentificationSummary {
   std::array<VehicleParameter, 3> imu_position_B_m;          ///< r
   VehicleParameter rotor_delay_s;                            ///< τ
   std::array<int, 4> spin_directions = {0, 0, 0, 0};         ///< used for Ω_r (given or inferred; 0 = unknown)
+  /// Each rotor's excitation: the range of its filtered speed over the window [rad/s], and its mean.
+  std::array<double, 4> rotor_speed_range_rad_s = {0, 0, 0, 0}, rotor_speed_mean_rad_s = {0, 0, 0, 0};
   /// J_y/J_x, J_z/J_x (fitted with rigid_body_gyroscopic, else derived from k_x, k_y) and the tensor's
   /// off-diagonal elements J_xy/J_x, J_xz/J_x, J_yz/J_x (fit_inertia_products).
   std::array<VehicleParameter, 5> inertia_ratio;
