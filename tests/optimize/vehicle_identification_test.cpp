@@ -611,6 +611,34 @@ TEST(VehicleIdentificationRealLogs, SignsAreTheQuadXLayoutInBetaflightOrderAndTh
   }
 }
 
+TEST(VehicleIdentificationRealLogs, TheRearRotorsYawMoreBecauseTheGyroAxesAreNotPrincipal) {
+  REQUIRE_REAL_LOGS();
+  // In the gyro's axes the yaw effectiveness of the rear rotors is 2-4x the front ones'. The gyroscopic term
+  // finds the inertia tensor's J_xz/J_x ≈ 0.1 (the axes are not principal), and with J_xz the body's response
+  // to a roll torque has a yaw part: G1_yaw,i = (τ_z,i − (J_xz/J_x) τ_x,i)/(J_x (J_z/J_x − (J_xz/J_x)²)) while
+  // G1_roll,i ≈ (J_z/J_x) τ_x,i/(…), so τ_z,i ∝ G1_yaw,i + (J_xz/J_z) G1_roll,i. Undone, the four rotors' drag
+  // torques come out alike: the asymmetry is the coupling, not the rotors.
+  for (int l = 0; l < 2; ++l) {
+    const VehicleIdentificationSummary& s = Real().throw_fit[l];
+    const double coupling = s.inertia_ratio[3].estimate.value / s.inertia_ratio[1].estimate.value;  // J_xz/J_z
+    double raw_lo = INFINITY, raw_hi = 0.0, lo = INFINITY, hi = 0.0;
+    char text[256];
+    std::string line;
+    for (int i = 0; i < 4; ++i) {
+      const double raw = std::fabs(s.effectiveness[2][i].estimate.value);
+      const double drag = std::fabs(s.effectiveness[2][i].estimate.value + coupling * s.effectiveness[0][i].estimate.value);
+      raw_lo = std::min(raw_lo, raw), raw_hi = std::max(raw_hi, raw), lo = std::min(lo, drag), hi = std::max(hi, drag);
+      std::snprintf(text, sizeof text, " %.2f -> %.2f", 1e6 * raw, 1e6 * drag);
+      line += text;
+    }
+    EXPECT_GT(s.inertia_ratio[3].estimate.lower_95, 0.05);
+    EXPECT_GT(raw_hi / raw_lo, 2.5);
+    EXPECT_LT(hi / lo, 1.8);
+    std::printf("[ %s ] J_xz/J_z %.3f; |G1 yaw| [1e-6] as identified -> with the coupling undone:%s (max/min %.1f -> %.1f)\n",
+                l == 0 ? "LOG00258" : "LOG00262", coupling, line.c_str(), raw_hi / raw_lo, hi / lo);
+  }
+}
+
 TEST(VehicleIdentificationRealLogs, TheTwoThrowsAgreeWhereTheVehicleIsTheSame) {
   REQUIRE_REAL_LOGS();
   const VehicleIdentificationSummary &a = Real().throw_fit[0], &b = Real().throw_fit[1];
