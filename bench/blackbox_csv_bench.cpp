@@ -12,28 +12,16 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/log_bench_util.hpp"
 #include "io/logs/blackbox_csv.hpp"
 
 namespace quadtune {
 namespace {
 
-class TextBuffer : public std::streambuf {
- public:
-  explicit TextBuffer(std::string& bytes) { setg(bytes.data(), bytes.data(), bytes.data() + bytes.size()); }
-};
+using TextBuffer = bench::MemoryBuffer;
 
 bool LoadFlightLog(benchmark::State& state, std::string& bytes) {
-  const char* env = std::getenv("QUADTUNE_SHARED_DIR");
-  const std::filesystem::path shared =
-      env ? std::filesystem::path(env) : std::filesystem::path(__FILE__).parent_path() / ".." / ".." / "shared";
-  const std::filesystem::path path = shared / "data" / "flight-logs" / "LOG00258_flight.csv";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    state.SkipWithError(("shared data not found: " + path.string()).c_str());
-    return false;
-  }
-  bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  return true;
+  return bench::LoadSharedFile(state, "flight-logs/LOG00258_flight.csv", bytes);
 }
 
 void BM_BlackboxCsvReadSummary_LOG00258(benchmark::State& state) {

@@ -13,34 +13,16 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/log_bench_util.hpp"
 #include "io/logs/ulog.hpp"
 
 namespace quadtune {
 namespace {
 
-std::filesystem::path SampleUlogPath() {
-  const char* env = std::getenv("QUADTUNE_SHARED_DIR");
-  const std::filesystem::path shared =
-      env ? std::filesystem::path(env) : std::filesystem::path(__FILE__).parent_path() / ".." / ".." / "shared";
-  return shared / "data" / "ulog" / "sample.ulg";
-}
+using bench::LoadSharedFile;
+using bench::MemoryBuffer;
 
-/// An istream's buffer over bytes already in memory (no copy per iteration, unlike istringstream).
-class MemoryBuffer : public std::streambuf {
- public:
-  explicit MemoryBuffer(std::string& bytes) { setg(bytes.data(), bytes.data(), bytes.data() + bytes.size()); }
-};
-
-bool LoadSample(benchmark::State& state, std::string& bytes) {
-  const std::filesystem::path path = SampleUlogPath();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    state.SkipWithError(("shared data not found: " + path.string()).c_str());
-    return false;
-  }
-  bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  return true;
-}
+bool LoadSample(benchmark::State& state, std::string& bytes) { return LoadSharedFile(state, "ulog/sample.ulg", bytes); }
 
 void BM_UlogReadSummary_sample(benchmark::State& state) {
   std::string bytes;
