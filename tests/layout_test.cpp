@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -25,23 +24,29 @@ std::vector<Violation> IncludesOutside(const std::string& folder, const std::set
                                        const std::set<std::string>& forbidden_headers) {
   std::vector<Violation> found;
   const std::filesystem::path root = test::SourceDir() / folder;
-  const std::regex project_include(R"re(^\s*#\s*include\s*"([a-z_]+)/)re");
-  const std::regex system_include(R"re(^\s*#\s*include\s*<([^>]+)>)re");
   for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
     const std::string ext = entry.path().extension().string();
     if (ext != ".hpp" && ext != ".cpp") continue;
     std::ifstream in(entry.path());
     std::string line;
-    std::smatch match;
     while (std::getline(in, line)) {
-      if (std::regex_search(line, match, project_include) && !allowed_folders.count(match[1].str())) {
-        found.push_back({std::filesystem::relative(entry.path(), test::SourceDir()).string(), line});
-      }
-      if (std::regex_search(line, match, system_include)) {
+      // `#include "folder/…"` and `#include <header>` (no std::regex: GCC 12 warns falsely inside
+      // <regex> under the sanitizers).
+      const std::size_t hash = line.find_first_not_of(" \t");
+      if (hash == std::string::npos || line[hash] != '#') continue;
+      const std::size_t word = line.find_first_not_of(" \t", hash + 1);
+      if (word == std::string::npos || line.compare(word, 7, "include") != 0) continue;
+      const std::size_t open = line.find_first_not_of(" \t", word + 7);
+      if (open == std::string::npos) continue;
+      const std::string file = std::filesystem::relative(entry.path(), test::SourceDir()).string();
+      if (line[open] == '"') {
+        const std::size_t slash = line.find('/', open + 1);
+        const std::string included = slash == std::string::npos ? "" : line.substr(open + 1, slash - open - 1);
+        if (!included.empty() && !allowed_folders.count(included)) found.push_back({file, line});
+      } else if (line[open] == '<') {
+        const std::string header = line.substr(open + 1, line.find('>', open) - open - 1);
         for (const auto& prefix : forbidden_headers) {
-          if (match[1].str().rfind(prefix, 0) == 0) {
-            found.push_back({std::filesystem::relative(entry.path(), test::SourceDir()).string(), line});
-          }
+          if (header.rfind(prefix, 0) == 0) found.push_back({file, line});
         }
       }
     }

@@ -1,7 +1,6 @@
 // `quadtune --version`: the version of the root CMakeLists.txt's project() and, when the build was
 // configured in a git checkout, its git describe.
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -22,9 +21,13 @@ std::string ProjectVersionInCMakeLists() {
   std::stringstream text;
   text << in.rdbuf();
   const std::string cmake = text.str();
-  std::smatch match;
-  if (!std::regex_search(cmake, match, std::regex(R"(project\(\s*quadtune\s+VERSION\s+([0-9][0-9.]*))"))) return "";
-  return match[1].str();
+  // No std::regex: GCC 12 warns falsely inside <regex> under the sanitizers (-Wmaybe-uninitialized).
+  const std::string key = "project(quadtune VERSION ";
+  const std::size_t at = cmake.find(key);
+  if (at == std::string::npos) return "";
+  const std::size_t start = at + key.size();
+  const std::size_t end = cmake.find_first_not_of("0123456789.", start);
+  return cmake.substr(start, end - start);
 }
 
 TEST(Version, PrintsTheProjectVersion) {
