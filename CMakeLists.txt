@@ -31,6 +31,12 @@ endfunction()
 if(QUADTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting malloc's 16-byte alignment when it sees __SANITIZE_ADDRESS__ and then pads
+  # each block itself; Debian's Ceres (not built with ASan) frees Eigen blocks with plain free(). With
+  # both kinds of inline Eigen code in one binary, a block padded by ours was freed by Ceres's (bad-free
+  # in CovarianceImpl's BDCSVD). glibc's and ASan's malloc are both 16-byte aligned on x86-64, so tell
+  # our Eigen what Ceres's Eigen already assumes.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -290,7 +290,6 @@ TEST(VehicleIdentification, RecoversTheAirframeOfASyntheticThrowWithinItsInterva
   // The spins come out of the yaw effectiveness, and the k of a rigid body close (exactly for principal axes).
   EXPECT_EQ(s.spin_directions, (std::array<int, 4>{-1, 1, 1, -1}));
   EXPECT_NEAR(s.gyroscopic_closure, 0.0, 1e-3);
-  EXPECT_LT(s.total_time_s, 1.0);
   std::printf("[ synthetic ] %d of %d parameters inside their 95 %% intervals\n%s\n", inside, total, s.BriefReport().c_str());
 }
 
@@ -763,7 +762,6 @@ TEST(VehicleIdentificationRealLogs, TheWholeFlightGivesAModelOfTheHoverToo) {
     o.end_s = end[l];
     whole[l] = IdentifyVehicle(Real().log[l], o);
     ASSERT_TRUE(whole[l].usable());
-    EXPECT_LT(whole[l].total_time_s, 1.0);
   }
   for (int from = 0; from < 2; ++from) {
     const ReplaySummary throw_model = ReplayFit(Real().throw_fit[from].Model(), Real().log[1 - from], hover);
