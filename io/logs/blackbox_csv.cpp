@@ -1,9 +1,12 @@
 // Reading blackbox CSV (see blackbox_csv.hpp for the formats and the sources they come from). The file is
-// read in 1 MiB blocks and split into lines in place; cells are parsed with a digit loop for plain
-// integers (blackbox_decode prints integers almost everywhere) and std::from_chars otherwise.
+// read in 1 MiB blocks and split into lines in place. A row of plain decimals (blackbox_decode's
+// integers, the extracts' %g values) is read 16 bytes at a time without a branch on the length of a
+// number, its two halves at once (ParseRowInHalves, ParseCellFast: exact, Clinger's fast path); any other
+// row cell by cell, with std::from_chars for what is not a plain decimal of at most 15 digits.
 #include "io/logs/blackbox_csv.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -13,15 +16,24 @@
 #include <initializer_list>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <utility>
+
+#if defined(__SSE2__) && defined(__x86_64__)
+#define QUADTUNE_BLACKBOX_CSV_SSE2 1
+#include <emmintrin.h>
+#endif
 
 namespace quadtune::logs {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kBlockBytes = std::size_t{1} << 20;
+/// Zero bytes the line buffer keeps after its last byte: a row's cells are read 16 bytes at a time (8
+/// without SSE2), a read starting at most at the line's end (see ParseCellFast).
+constexpr std::size_t kPaddingBytes = 16;
 constexpr std::size_t kMaxPreambleLines = 4096;
 /// An interval this many times the median one is a dropout.
 constexpr double kDropoutIntervalFactor = 5.0;
@@ -64,6 +76,8 @@ struct Line {
 };
 
 /// Lines of a stream read in large blocks; a line's text stays valid until the next call of Next().
+/// The byte just after a line's text is readable and is its line end ('\r' or '\n') or, for a last line
+/// without one, a zero; kPaddingBytes - 1 more bytes after that are readable too.
 class LineReader {
  public:
   LineReader(std::istream& in, std::string_view file_name, std::size_t max_line_bytes)
@@ -71,12 +85,12 @@ class LineReader {
 
   bool Next(Line& line) {
     for (;;) {
-      const char* start = buffer_.data() + begin_;
+      const char* start = buffer_.get() + begin_;
       const std::size_t available = end_ - begin_;
       const void* newline = available == 0 ? nullptr : std::memchr(start, '\n', available);
       if (newline != nullptr) {
         const auto length = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
-        Emit(line, std::string_view(start, length), true);
+        Emit(line, start, length, true);
         begin_ += length + 1;
         offset_ += length + 1;
         return true;
@@ -87,7 +101,7 @@ class LineReader {
       }
       if (at_end_) {
         if (available == 0) return false;
-        Emit(line, std::string_view(start, available), false);
+        Emit(line, start, available, false);
         begin_ = end_;
         offset_ += available;
         return true;
@@ -100,33 +114,47 @@ class LineReader {
   std::uint64_t bytes_consumed() const { return offset_; }
 
  private:
-  void Emit(Line& line, std::string_view text, bool ended_by_newline) {
-    if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
-    if (line_number_ == 0 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-    line.text = text;
+  // (Pointer and length kept apart: a string_view edited in place went through memory, and reading it
+  // back whole right after writing its halves stalled every line.)
+  void Emit(Line& line, const char* start, std::size_t length, bool ended_by_newline) {
+    if (length != 0 && start[length - 1] == '\r') --length;
+    if (line_number_ == 0 && length >= 3 && std::memcmp(start, "\xEF\xBB\xBF", 3) == 0) {
+      start += 3;
+      length -= 3;
+    }
+    line.text = std::string_view(start, length);
     line.number = ++line_number_;
     line.offset = offset_;
     line.ended_by_newline = ended_by_newline;
   }
 
-  /// Moves the unread tail to the front and appends one block from the stream.
+  /// Moves the unread tail to the front and appends one block from the stream (the buffer is not
+  /// zero-filled: only the padding after the last byte read is).
   void Refill() {
     if (begin_ > 0) {
-      std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+      std::memmove(buffer_.get(), buffer_.get() + begin_, end_ - begin_);
       end_ -= begin_;
       begin_ = 0;
     }
-    if (buffer_.size() < end_ + kBlockBytes) buffer_.resize(end_ + kBlockBytes);
-    in_.read(buffer_.data() + end_, static_cast<std::streamsize>(kBlockBytes));
+    if (capacity_ < end_ + kBlockBytes + kPaddingBytes) {
+      const std::size_t capacity = std::max(2 * capacity_, end_ + kBlockBytes + kPaddingBytes);
+      auto bigger = std::make_unique_for_overwrite<char[]>(capacity);
+      if (end_ > 0) std::memcpy(bigger.get(), buffer_.get(), end_);
+      buffer_ = std::move(bigger);
+      capacity_ = capacity;
+    }
+    in_.read(buffer_.get() + end_, static_cast<std::streamsize>(kBlockBytes));
     const auto got = static_cast<std::size_t>(in_.gcount());
     end_ += got;
+    std::memset(buffer_.get() + end_, 0, kPaddingBytes);
     if (got < kBlockBytes) at_end_ = true;
   }
 
   std::istream& in_;
   std::string_view file_name_;
   std::size_t max_line_bytes_;
-  std::vector<char> buffer_;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t capacity_ = 0;
   std::size_t begin_ = 0, end_ = 0;
   bool at_end_ = false;
   std::int64_t line_number_ = 0;
@@ -136,6 +164,14 @@ class LineReader {
 // ----------------------------------------------------------------------------------------------- cells
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+/// p past any blanks; one comparison when there are none (a digit, sign, dot or comma is above ' ').
+[[gnu::always_inline]] inline const char* SkipBlanks(const char* p) {
+  if (static_cast<unsigned char>(*p) <= ' ') [[unlikely]] {
+    while (IsBlank(*p)) ++p;
+  }
+  return p;
+}
 
 std::string_view Trim(std::string_view text) {
   while (!text.empty() && IsBlank(text.front())) text.remove_prefix(1);
@@ -232,6 +268,171 @@ std::vector<std::string> SplitHeaderCells(std::string_view line, bool* bad_quote
   out = negative ? -value : value;
   return p;
 }
+
+// The row fast path: a plain decimal read 16 bytes at a time, without a branch on how many digits it
+// has (the lengths of %g fractions vary from cell to cell) and without bounds checks. It relies on what
+// LineReader guarantees: the byte after a line's text is '\r', '\n' or 0 (never a digit, '.', sign,
+// blank or comma), so nothing past the line's end is taken for part of a cell, and the kPaddingBytes
+// after it are readable.
+
+#if defined(QUADTUNE_BLACKBOX_CSV_SSE2)
+
+/// Bytes 0 .. k-1 set, the others clear (k = 0 .. 16).
+[[gnu::always_inline]] inline __m128i FirstBytes(unsigned k) {
+  alignas(64) static constexpr unsigned char kSetThenClear[32] = {
+      0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(kSetThenClear + 16 - k));
+}
+
+/// A plain decimal `[-+]digits[.digits]` whose text ends within the 16 bytes after its sign (at most 15
+/// digits), at p in a line from LineReader: its value in `out` and the end of its text, or nullptr for
+/// anything else (the caller then takes the general path: ParseNumber, std::from_chars).
+///
+/// With a = the integer digits and b = where the number ends, the 16 bytes "0, integer digits, fraction
+/// digits, zeros" (the integer digits moved up over the dot) write the integer v = m * 10^(15 - a - f),
+/// m the number's digits without the dot, f the fraction digits; v < 10^15 < 2^53 (its first digit is
+/// the 0), so it converts to double exactly, and the number is v / 10^(15 - a): one correctly rounded
+/// division of exact values (10^k is exact for k <= 22), which is what std::from_chars and strtod give
+/// (Clinger's fast path; for an integer the quotient is exact).
+[[gnu::always_inline]] inline const char* ParseCellFast(const char* p, double& out) {
+  // +-10^k: v / -10^k is -(v / 10^k) exactly; "-0" gives -0.0, as strtod reads it.
+  static constexpr double kPow10[2][16] = {
+      {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15},
+      {-1e0, -1e1, -1e2, -1e3, -1e4, -1e5, -1e6, -1e7, -1e8, -1e9, -1e10, -1e11, -1e12, -1e13, -1e14, -1e15}};
+  const bool negative = *p == '-';
+  p += static_cast<int>(negative) | static_cast<int>(*p == '+');
+  const __m128i text = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  const __m128i values = _mm_sub_epi8(text, _mm_set1_epi8('0'));  // a digit's value; anything for others
+  const __m128i is_digit = _mm_cmpeq_epi8(_mm_min_epu8(values, _mm_set1_epi8(9)), values);
+  // Bit k: byte k is not a digit (bits 16 and up are set, so that nothing is all digits).
+  const unsigned non_digits = ~static_cast<unsigned>(_mm_movemask_epi8(is_digit));
+  const auto dots = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(text, _mm_set1_epi8('.'))));
+  const auto a = static_cast<unsigned>(__builtin_ctz(non_digits));  // the integer digits, 0 .. 16
+  const bool dot = (dots & non_digits & (0u - non_digits)) != 0;      // byte a (the lowest bit) is the dot
+  // The number's end, a .. 16: the first non-digit, or the next one after the dot.
+  const auto b = static_cast<unsigned>(__builtin_ctz(dot ? non_digits & (non_digits - 1) : non_digits));
+  if ((b > 15) | (b == static_cast<unsigned>(dot))) return nullptr;  // no end within the 16 bytes, or no digit
+  const __m128i up_to_a = FirstBytes(a + 1);
+  const __m128i digits = _mm_or_si128(_mm_and_si128(_mm_slli_si128(values, 1), up_to_a),
+                                      _mm_andnot_si128(up_to_a, _mm_and_si128(values, FirstBytes(b))));
+  // Their number: pairs of digits, then 4 and 8 digits in 32-bit lanes (16-bit products are exact).
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i tens = _mm_set_epi16(1, 10, 1, 10, 1, 10, 1, 10);
+  const __m128i pairs = _mm_packs_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(digits, zero), tens),
+                                        _mm_madd_epi16(_mm_unpackhi_epi8(digits, zero), tens));
+  const __m128i fours = _mm_madd_epi16(pairs, _mm_set_epi16(1, 100, 1, 100, 1, 100, 1, 100));
+  const __m128i eights =
+      _mm_madd_epi16(_mm_packs_epi32(fours, fours), _mm_set_epi16(1, 10000, 1, 10000, 1, 10000, 1, 10000));
+  const auto both = static_cast<std::uint64_t>(_mm_cvtsi128_si64(eights));
+  const std::uint64_t v = (both & 0xFFFFFFFFu) * 100000000u + (both >> 32);
+  out = static_cast<double>(static_cast<std::int64_t>(v)) / kPow10[negative][15 - a];
+  return p + b;
+}
+
+#else  // without SSE2 (x86-64 always has it): 8 bytes at a time in a 64-bit word
+
+bool IsDigit(char c) { return static_cast<unsigned>(c - '0') <= 9u; }
+
+/// 8 bytes from p, the first in the low byte.
+[[gnu::always_inline]] inline std::uint64_t Load8(const char* p) {
+  std::uint64_t word;
+  std::memcpy(&word, p, sizeof word);
+  if constexpr (std::endian::native == std::endian::big) word = __builtin_bswap64(word);
+  return word;
+}
+
+/// 8 bytes from p with '0' taken off each (a digit becomes 0..9, exactly: x ^ 0x30 maps '0'..'9' onto
+/// 0..9 and nothing else there).
+[[gnu::always_inline]] inline std::uint64_t LoadDigits8(const char* p) { return Load8(p) ^ 0x3030303030303030u; }
+
+/// How many of the bytes of `x` (from LoadDigits8), from the first, are digits: 0..8. A byte is a digit
+/// iff it is <= 9, and x + 0x76 sets the top bit of any other (a carry out of a byte goes into the next
+/// byte only from a byte that is already marked, so the first marked byte is right).
+[[gnu::always_inline]] inline int LeadingDigitCount(std::uint64_t x) {
+  const std::uint64_t non_digit = ((x + 0x7676767676767676u) | x) & 0x8080808080808080u;
+  // Byte k's mark moved to bit 8k, and bit 63 set so that 8 digits give 8 (no branch for a zero word):
+  // (8k + 7) >> 3 = k, (63 + 7) >> 3 = 8.
+  return (std::countr_zero((non_digit >> 7) | (std::uint64_t{1} << 63)) + 7) >> 3;
+}
+
+/// The number the first n (0..8) digits of `x` (from LoadDigits8) write.
+[[gnu::always_inline]] inline std::uint64_t LeadingDigitsValue(std::uint64_t x, int n) {
+  // The n digits moved to the top bytes, zero bytes (leading zero digits) below them: x << (64 - 8n)
+  // as a product (one instruction, where a shift by a variable count takes three), 0 for n = 0.
+  static constexpr std::uint64_t kToTop[] = {0,
+                                             std::uint64_t{1} << 56,
+                                             std::uint64_t{1} << 48,
+                                             std::uint64_t{1} << 40,
+                                             std::uint64_t{1} << 32,
+                                             std::uint64_t{1} << 24,
+                                             std::uint64_t{1} << 16,
+                                             std::uint64_t{1} << 8,
+                                             1};
+  x *= kToTop[n];
+  x = x * 10 + (x >> 8);  // pairs of digits, in every other byte
+  return ((x & 0x000000FF000000FFu) * (100 + (1000000ull << 32)) +
+          ((x >> 16) & 0x000000FF000000FFu) * (1 + (10000ull << 32))) >> 32;
+}
+
+/// A plain decimal `[-+]digits[.digits]` of at most 15 digits at p in a line from LineReader: its value
+/// in `out` and the end of its text, or nullptr for anything else (the caller then takes the general
+/// path: ParseNumber, std::from_chars). Exact: the digits form an integer m < 10^15 < 2^53, converted
+/// to double exactly; an integer is m itself, a decimal with k fraction digits m / 10^k, one correctly
+/// rounded division of exact values (10^k is exact for k <= 22), which is what std::from_chars and
+/// strtod give (Clinger's fast path).
+[[gnu::always_inline]] inline const char* ParseCellFast(const char* p, double& out) {
+  static constexpr std::uint64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+  // +-1, and +-10^k: m * -1 and m / -10^k are -m and -(m / 10^k) exactly; "-0" gives -0.0, as strtod.
+  static constexpr double kSign[2] = {1.0, -1.0};
+  static constexpr double kPow10Double[2][16] = {
+      {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15},
+      {-1e0, -1e1, -1e2, -1e3, -1e4, -1e5, -1e6, -1e7, -1e8, -1e9, -1e10, -1e11, -1e12, -1e13, -1e14, -1e15}};
+  const bool negative = *p == '-';
+  p += static_cast<int>(negative) | static_cast<int>(*p == '+');
+  // The integer part, 8 digits at a time (more than 8 only in long integers such as µs timestamps).
+  std::uint64_t x = LoadDigits8(p);
+  int n = LeadingDigitCount(x);
+  std::uint64_t mantissa = LeadingDigitsValue(x, n);
+  int digits = n;
+  p += n;
+  while (n == 8) {
+    x = LoadDigits8(p);
+    n = LeadingDigitCount(x);
+    digits += n;
+    if (digits > 15) return nullptr;
+    mantissa = mantissa * kPow10[n] + LeadingDigitsValue(x, n);
+    p += n;
+  }
+  if (*p != '.') {  // an integer (no division)
+    if (digits == 0) return nullptr;
+    // mantissa < 10^15: converted as a signed integer (one instruction on x86-64), exactly.
+    out = static_cast<double>(static_cast<std::int64_t>(mantissa)) * kSign[negative];
+    return p;
+  }
+  // The fraction: its first 8 digits without a branch on how many there are; a ninth is rare.
+  ++p;
+  x = LoadDigits8(p);
+  n = LeadingDigitCount(x);
+  mantissa = mantissa * kPow10[n] + LeadingDigitsValue(x, n);
+  int fraction_digits = n;
+  p += n;
+  if (IsDigit(*p)) [[unlikely]] {  // a ninth digit (*p is the first non-digit when n < 8)
+    do {
+      x = LoadDigits8(p);
+      n = LeadingDigitCount(x);
+      fraction_digits += n;
+      if (fraction_digits > 15) return nullptr;
+      mantissa = mantissa * kPow10[n] + LeadingDigitsValue(x, n);
+      p += n;
+    } while (n == 8);
+  }
+  digits += fraction_digits;
+  if (static_cast<unsigned>(digits - 1) >= 15u) return nullptr;  // none, or more than 15
+  out = static_cast<double>(static_cast<std::int64_t>(mantissa)) / kPow10Double[negative][fraction_digits];
+  return p;
+}
+
+#endif
 
 /// A numeric cell: empty → NaN; plain decimals by ParsePlainDecimal; anything else through
 /// std::from_chars (exponents, long digit strings, nan, inf), which must consume the whole cell.
@@ -412,18 +613,32 @@ Header HeaderFromCells(std::vector<std::string> cells, std::int64_t line_number,
 
 // ------------------------------------------------------------------------------------------- the parser
 
+/// Where a row's cells go: cell i at first[i * stride] (stride 1: a row of doubles; more: a column each).
+struct RowOut {
+  double* first;
+  std::size_t stride;
+  double& operator[](std::size_t i) const { return first[i * stride]; }
+};
+
 /// The header, then one row at a time: the cells as doubles and the row's time in the time column's unit.
 class BlackboxCsvParser {
  public:
   BlackboxCsvParser(std::istream& in, std::string_view file_name)
       : file_name_(file_name), lines_(in, file_name, ReadLimits{}.max_message_bytes) {
     ReadHeader();
+    header_bytes_ = lines_.bytes_consumed();
   }
 
   const Header& header() const { return header_; }
 
   /// Fills `values` (resized to the fields) with the next row; false after the last one.
   bool NextRow(std::vector<double>& values, double& time_raw) {
+    if (values.size() != header_.fields.size()) values.resize(header_.fields.size());
+    return NextRow(RowOut{values.data(), 1}, time_raw);
+  }
+
+  /// The same into `values[0 .. fields)`.
+  bool NextRow(RowOut values, double& time_raw) {
     Line line;
     while (lines_.Next(line)) {
       if (line.text.empty() || IsBlank(line.text.front()) || line.text.front() == '#') {
@@ -433,7 +648,6 @@ class BlackboxCsvParser {
           continue;
         }
       }
-      values.resize(header_.fields.size());
       const std::size_t cells = ParseRow(line, values);
       if (cells < header_.fields.size()) {
         if (!line.ended_by_newline) {  // the file stops inside its last row
@@ -470,6 +684,8 @@ class BlackboxCsvParser {
 
   std::optional<std::uint64_t> truncated_at_byte() const { return truncated_at_byte_; }
   std::uint64_t bytes_consumed() const { return lines_.bytes_consumed(); }
+  /// Bytes up to the end of the header line (and the lines before it).
+  std::uint64_t header_bytes() const { return header_bytes_; }
   std::int64_t comment_lines() const { return comment_lines_; }
 
  private:
@@ -499,10 +715,12 @@ class BlackboxCsvParser {
   }
 
   /// Parses the cells of one data row into `values`; returns how many cells the row has (at most the
-  /// fields). Lines without quotes, nearly all, take the one-pass path.
-  std::size_t ParseRow(const Line& line, std::vector<double>& values) {
-    const bool has_quote = std::memchr(line.text.data(), '"', line.text.size()) != nullptr;
-    const std::size_t cells = has_quote ? ParseQuotedRow(line, values) : ParseUnquotedRow(line, values);
+  /// fields). Lines without quotes, nearly all, take the one-pass path; a line with a quote is read
+  /// again by ParseQuotedRow from its first cell.
+  std::size_t ParseRow(const Line& line, RowOut values) {
+    std::size_t cells = ParseRowInHalves(line, values);
+    if (cells == kNotOneCellPerField) cells = ParseUnquotedRow(line, values);
+    if (cells == kHasQuote) cells = ParseQuotedRow(line, values);
     if (cells > header_.cells_allowed) {
       Fail(file_name_, line.number,
            "at most " + std::to_string(header_.cells_allowed) + " cells (as in the header on line " +
@@ -512,42 +730,146 @@ class BlackboxCsvParser {
     return std::min(cells, header_.fields.size());
   }
 
-  /// One pass over the characters: a plain decimal followed by a comma or the line end is stored as it
-  /// is scanned; any other cell goes through StoreCell.
-  std::size_t ParseUnquotedRow(const Line& line, std::vector<double>& values) {
+  /// ParseUnquotedRow's answer for a line with a quote in it.
+  static constexpr std::size_t kHasQuote = std::numeric_limits<std::size_t>::max();
+  /// ParseRowInHalves's answer for a row that is not one plain decimal per field.
+  static constexpr std::size_t kNotOneCellPerField = kHasQuote - 1;
+
+  /// The cell at p when it is a plain decimal (blanks before it allowed): its value in `out` and the end
+  /// of the number, else nullptr.
+  [[gnu::always_inline]] static const char* ReadPlainCell(const char* p, double& out) {
+    return ParseCellFast(SkipBlanks(p), out);
+  }
+
+  /// A row of plain decimals, one cell per field, nearly every row: read as two halves at once, the
+  /// second from the first comma after the middle of the line, a cell of each in turn. (A cell is read
+  /// from where the one before it ends, so one half alone keeps the processor waiting on each cell's
+  /// digits; two halves give it two cells to work on at a time.) Returns the fields, or
+  /// kNotOneCellPerField for any other row (nothing is stored then that ParseUnquotedRow does not
+  /// store again, from the first cell, with the same values).
+  [[gnu::noinline]] std::size_t ParseRowInHalves(const Line& line, RowOut values) {
     const std::size_t fields = header_.fields.size();
-    double* const out = values.data();
+    const char* const begin = line.text.data();
+    const std::size_t size = line.text.size();
+    const char* const end = begin + size;
+    if (fields < 4 || size < 8) return kNotOneCellPerField;
+    const std::size_t hint = split_hint_ < size ? split_hint_ : size / 2;
+    const void* comma = std::memchr(begin + hint, ',', size - hint);
+    if (comma == nullptr) return kNotOneCellPerField;
+    const char* const split = static_cast<const char*>(comma);
+    if (second_half_.size() < fields) second_half_.resize(fields);
+    const std::size_t stride = values.stride;
+    double* out_a = values.first;
+    double* const second_out = second_half_.data();
+    double* out_b = second_out;
+    std::size_t first_cells = 0;
+    const char* a = begin;
+    const char* b = split + 1;
+    std::size_t left = fields;  // cells still to be read, of both halves
+    bool a_done = false, b_done = false;
+    // A number in the first half must be followed by its comma (the last one's is `split`), in the
+    // second by its comma or the line end; blanks before them are allowed.
+    while (left >= 2) {
+      const char* end_a = ReadPlainCell(a, *out_a);
+      const char* end_b = ReadPlainCell(b, *out_b);
+      if (end_a == nullptr || end_b == nullptr) return kNotOneCellPerField;
+      if (*end_a != ',') [[unlikely]] {
+        end_a = SkipBlanks(end_a);
+        if (*end_a != ',') return kNotOneCellPerField;
+      }
+      if (*end_b != ',') {  // the line end, once a row
+        end_b = SkipBlanks(end_b);
+        if (end_b != end && *end_b != ',') return kNotOneCellPerField;
+      }
+      out_a += stride;
+      ++first_cells;
+      ++out_b;
+      left -= 2;
+      a = end_a + 1;
+      b = end_b + 1;
+      a_done = end_a == split;
+      b_done = end_b == end;
+      if (a_done || b_done) break;
+    }
+    while (!a_done) {  // the rest of the first half
+      if (left == 0) return kNotOneCellPerField;
+      const char* end_a = ReadPlainCell(a, *out_a);
+      if (end_a == nullptr) return kNotOneCellPerField;
+      end_a = SkipBlanks(end_a);
+      if (*end_a != ',') return kNotOneCellPerField;
+      out_a += stride;
+      ++first_cells;
+      --left;
+      a = end_a + 1;
+      a_done = end_a == split;
+    }
+    while (!b_done) {  // the rest of the second half
+      if (left == 0) return kNotOneCellPerField;
+      const char* end_b = ReadPlainCell(b, *out_b);
+      if (end_b == nullptr) return kNotOneCellPerField;
+      end_b = SkipBlanks(end_b);
+      if (end_b != end && *end_b != ',') return kNotOneCellPerField;
+      ++out_b;
+      --left;
+      b = end_b + 1;
+      b_done = end_b == end;
+    }
+    if (left != 0) return kNotOneCellPerField;
+    const auto second_cells = static_cast<std::size_t>(out_b - second_out);
+    for (const double* from = second_out; from != out_b; ++from, out_a += stride) *out_a = *from;
+    // Next time split where the two halves get as many cells each.
+    const auto shift = (static_cast<double>(second_cells) - static_cast<double>(first_cells)) / 2.0 *
+                       static_cast<double>(size) / static_cast<double>(fields);
+    const double next_hint = static_cast<double>(split - begin) + shift;
+    split_hint_ = next_hint <= 0.0 ? 0 : static_cast<std::size_t>(next_hint);
+    return fields;
+  }
+
+  /// One pass over the characters: a plain decimal followed by a comma or the line end is stored as it
+  /// is scanned; any other cell goes through StoreCellFrom. Returns the number of cells, or kHasQuote
+  /// when a cell holds a quote (no cell before it has then been read differently from how
+  /// ParseQuotedRow reads it: those cells hold no quote and end at their comma either way).
+  /// (Not inlined into NextRow: the loop keeps its pointers and constants in registers.)
+  [[gnu::noinline]] std::size_t ParseUnquotedRow(const Line& line, RowOut values) {
+    const std::size_t fields = header_.fields.size();
     const char* p = line.text.data();
     const char* const end = p + line.text.size();
-    std::size_t cells = 0;
-    for (;; ++cells) {
+    for (std::size_t i = 0;; ++i) {
       const char* const cell_start = p;
-      while (p < end && IsBlank(*p)) ++p;
-      double value = 0.0;
-      const char* after = cells < fields ? ParsePlainDecimal(p, end, value) : nullptr;
-      while (after != nullptr && after < end && IsBlank(*after)) ++after;
-      if (after != nullptr && (after == end || *after == ',')) {
-        out[cells] = value;
+      while (IsBlank(*p)) ++p;  // stops at the line end (see LineReader)
+      const char* after = nullptr;
+      if (i < fields) {
+        after = ParseCellFast(p, values[i]);
+      }
+      if (after != nullptr && *after != ',') {
+        while (IsBlank(*after)) ++after;
+        if (after != end && *after != ',') after = nullptr;
+      }
+      if (after != nullptr) {
         p = after;
       } else {
-        p = StoreCellFrom(line.number, cells, cell_start, end, values);
+        p = StoreCellFrom(line.number, i, cell_start, end, values);
+        if (p == nullptr) return kHasQuote;
       }
-      if (p >= end) return cells + 1;
+      if (p == end) return i + 1;
       ++p;  // past the comma
     }
   }
 
-  /// The slow path of ParseUnquotedRow: the cell from `cell_start` to the next comma; returns where it ends.
+  /// The slow path of ParseUnquotedRow: the cell from `cell_start` to the next comma; returns where it
+  /// ends, or nullptr (nothing stored) when it holds a quote.
   [[gnu::noinline]] const char* StoreCellFrom(std::int64_t line_number, std::size_t i, const char* cell_start,
-                                              const char* end, std::vector<double>& values) {
-    const void* comma = std::memchr(cell_start, ',', static_cast<std::size_t>(end - cell_start));
+                                              const char* end, RowOut values) {
+    const auto length = static_cast<std::size_t>(end - cell_start);
+    const void* comma = std::memchr(cell_start, ',', length);
     const char* cell_end = comma != nullptr ? static_cast<const char*>(comma) : end;
-    StoreCell(line_number, i, Trim(std::string_view(cell_start, static_cast<std::size_t>(cell_end - cell_start))),
-              values);
+    const auto cell_length = static_cast<std::size_t>(cell_end - cell_start);
+    if (std::memchr(cell_start, '"', cell_length) != nullptr) return nullptr;
+    StoreCell(line_number, i, Trim(std::string_view(cell_start, cell_length)), values);
     return cell_end;
   }
 
-  std::size_t ParseQuotedRow(const Line& line, std::vector<double>& values) {
+  std::size_t ParseQuotedRow(const Line& line, RowOut values) {
     const CellSplit split = ForEachCell(line.text, [&](std::size_t i, std::string_view cell, bool) {
       StoreCell(line.number, i, cell, values);
     });
@@ -557,7 +879,7 @@ class BlackboxCsvParser {
 
   /// Cell i of a row: a number, NaN for text in a `(flags)` column, nothing past the fields (where only
   /// an empty cell under an empty trailing header column is allowed).
-  void StoreCell(std::int64_t line_number, std::size_t i, std::string_view cell, std::vector<double>& values) {
+  void StoreCell(std::int64_t line_number, std::size_t i, std::string_view cell, RowOut values) {
     if (i >= header_.fields.size()) {
       if (i < header_.cells_allowed && !cell.empty()) {
         Fail(file_name_, line_number, "an empty cell under the header's empty last column", Quoted(cell));
@@ -594,12 +916,15 @@ class BlackboxCsvParser {
   Header header_;
   std::map<std::string, std::string> preamble_;
   std::int64_t comment_lines_ = 0;
+  std::uint64_t header_bytes_ = 0;
   bool have_previous_time_ = false;
   double previous_time_raw_ = 0.0;
   std::int64_t previous_time_line_ = 0;
   std::optional<std::uint64_t> truncated_at_byte_;
   std::int64_t truncated_line_ = 0;
   std::size_t truncated_cells_ = 0;
+  std::vector<double> second_half_;  ///< ParseRowInHalves's cells of the second half
+  std::size_t split_hint_ = std::numeric_limits<std::size_t>::max();  ///< where it splits the next row
 };
 
 // ------------------------------------------------------------------------------ DShot or PWM commands
@@ -747,6 +1072,8 @@ void RecordTiming(const std::vector<double>& times_raw, double units_per_second,
 
 /// Rows read before the columns are reserved for the whole file.
 constexpr std::size_t kRowsBeforeReserve = 256;
+/// Rows a TopicRows gathers before appending them to the columns.
+constexpr std::size_t kRowsPerBatch = 256;
 
 /// The size of a seekable stream from its current position (nullopt for a pipe such as stdin).
 std::optional<std::uint64_t> StreamBytes(std::istream& in) {
@@ -763,15 +1090,73 @@ std::optional<std::uint64_t> StreamBytes(std::istream& in) {
   return static_cast<std::uint64_t>(end - here);
 }
 
-/// Reserves every column for the rows the rest of the file will hold at the bytes per row seen so far
-/// (saves the copies of growing 8 bytes per cell; bounded by the file's size, as the rows are).
-void ReserveForEstimatedRows(std::uint64_t bytes_so_far, std::uint64_t stream_bytes, Topic& topic) {
-  if (bytes_so_far == 0) return;
-  const double rows_per_byte = static_cast<double>(topic.time_s.size()) / static_cast<double>(bytes_so_far);
-  const auto rows = static_cast<std::size_t>(1.02 * rows_per_byte * static_cast<double>(stream_bytes)) + 16;
-  topic.time_s.reserve(rows);
-  for (std::vector<double>& column : topic.columns) column.reserve(rows);
+/// StreamBytes, or else the bytes the stream has at hand without waiting (all of an in-memory stream
+/// that cannot seek; a lower bound for a pipe, where it only sizes the first reservation).
+std::optional<std::uint64_t> StreamBytesOrBuffered(std::istream& in) {
+  if (const std::optional<std::uint64_t> bytes = StreamBytes(in)) return bytes;
+  const std::streamsize buffered = in.rdbuf() != nullptr ? in.rdbuf()->in_avail() : 0;
+  if (buffered <= 0) return std::nullopt;
+  return static_cast<std::uint64_t>(buffered);
 }
+
+/// A topic's rows appended to its columns: gathered kRowsPerBatch at a time, column by column, and each
+/// column's batch then appended in one copy (a row costs one store per cell, not a push_back per cell).
+/// Once kRowsBeforeReserve rows are read, the columns are reserved for the rows the rest of the stream
+/// will hold at the bytes per row seen so far when its size is known (saves copying them as they grow;
+/// bounded by the stream's size, as the rows are); beyond that they grow as vectors do.
+class TopicRows {
+ public:
+  TopicRows(Topic& topic, std::size_t fields, std::optional<std::uint64_t> stream_bytes)
+      : topic_(topic), stream_bytes_(stream_bytes), batch_((fields + 1) * kRowsPerBatch) {
+    topic_.columns.resize(fields);
+  }
+
+  /// Where the parser puts the next row: the batch, a column (then time_s) after the other.
+  RowOut Slot() { return RowOut{batch_.data() + batched_, kRowsPerBatch}; }
+
+  /// The row just put in Slot() is complete; `time_s` is its time.
+  void Append(double time_s, const BlackboxCsvParser& parser) {
+    batch_[topic_.columns.size() * kRowsPerBatch + batched_] = time_s;
+    if (++batched_ == kRowsPerBatch) Flush(&parser);
+  }
+
+  /// Appends the rows still gathered.
+  void Finish() { Flush(nullptr); }
+
+ private:
+  void Flush(const BlackboxCsvParser* parser) {
+    const std::size_t rows = topic_.time_s.size();
+    if (parser != nullptr && stream_bytes_ && rows + batched_ == kRowsBeforeReserve) {
+      Reserve(EstimatedRows(rows + batched_, *parser));
+    }
+    const std::size_t fields = topic_.columns.size();
+    for (std::size_t c = 0; c <= fields; ++c) {
+      std::vector<double>& column = c < fields ? topic_.columns[c] : topic_.time_s;
+      const double* const batch = batch_.data() + c * kRowsPerBatch;
+      column.insert(column.end(), batch, batch + batched_);
+    }
+    batched_ = 0;
+  }
+
+  /// The rows of the whole stream at the bytes per row (header excluded) read so far, 5 % more.
+  std::size_t EstimatedRows(std::size_t rows_read, const BlackboxCsvParser& parser) const {
+    const std::uint64_t header = parser.header_bytes();
+    if (parser.bytes_consumed() <= header || *stream_bytes_ <= parser.bytes_consumed()) return 0;
+    const double rows_per_byte =
+        static_cast<double>(rows_read) / static_cast<double>(parser.bytes_consumed() - header);
+    return static_cast<std::size_t>(1.05 * rows_per_byte * static_cast<double>(*stream_bytes_ - header)) + 16;
+  }
+
+  void Reserve(std::size_t rows) {
+    topic_.time_s.reserve(rows);
+    for (std::vector<double>& column : topic_.columns) column.reserve(rows);
+  }
+
+  Topic& topic_;
+  std::optional<std::uint64_t> stream_bytes_;
+  std::vector<double> batch_;  ///< kRowsPerBatch rows of each column, then of time_s
+  std::size_t batched_ = 0;
+};
 
 TopicInfo TopicInfoFromHeader(const Header& header) {
   TopicInfo info;
@@ -906,21 +1291,15 @@ LogSummary ReadBlackboxCsvSummary(std::istream& in, std::string_view file_name) 
 }
 
 Topic ReadBlackboxCsvTopic(std::istream& in, std::string_view file_name) {
-  const std::optional<std::uint64_t> stream_bytes = StreamBytes(in);  // before the parser reads
+  const std::optional<std::uint64_t> stream_bytes = StreamBytesOrBuffered(in);  // before the parser reads
   BlackboxCsvParser parser(in, file_name);
   const Header& header = parser.header();
   Topic topic;
   topic.info = TopicInfoFromHeader(header);
-  topic.columns.resize(header.fields.size());
-  std::vector<double> row;
+  TopicRows rows(topic, header.fields.size(), stream_bytes);
   double time_raw = 0.0;
-  while (parser.NextRow(row, time_raw)) {
-    topic.time_s.push_back(time_raw / header.time_units_per_second);
-    for (std::size_t c = 0; c < row.size(); ++c) topic.columns[c].push_back(row[c]);
-    if (topic.time_s.size() == kRowsBeforeReserve && stream_bytes) {
-      ReserveForEstimatedRows(parser.bytes_consumed(), *stream_bytes, topic);
-    }
-  }
+  while (parser.NextRow(rows.Slot(), time_raw)) rows.Append(time_raw / header.time_units_per_second, parser);
+  rows.Finish();
   const std::vector<std::size_t> motor_columns = MotorCommandColumns(header.fields);
   ValueRange motor_values;
   for (std::size_t c : motor_columns) {

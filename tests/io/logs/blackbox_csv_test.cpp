@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <streambuf>
 #include <string>
@@ -458,6 +460,158 @@ TEST(BlackboxCsv, ParsesEveryNumberCellToTheCorrectlyRoundedDouble) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const double expected = std::strtod(cells[i].c_str(), nullptr);
     EXPECT_EQ(std::memcmp(&values[i], &expected, sizeof expected), 0) << cells[i] << " read as " << values[i];
+  }
+}
+
+/// A stream that cannot seek but holds all its bytes at hand (in_avail() is the rest of them), as the
+/// benchmark's buffer over a string does.
+class InMemoryBuffer : public std::streambuf {
+ public:
+  explicit InMemoryBuffer(std::string& text) { setg(text.data(), text.data(), text.data() + text.size()); }
+};
+
+/// A random number cell in one of the forms a CSV of flight data holds (and some it rarely does): plain
+/// integers and decimals of 1 to 19 digits with signs and leading zeros, %g and %.17g prints, exponents,
+/// ".5" and "5.", blanks around them. Its value is what strtod reads from the text without the blanks.
+std::string RandomNumberCell(std::mt19937_64& rng) {
+  const auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+  const auto digits = [&](int n) {
+    std::string text;
+    for (int i = 0; i < n; ++i) text += static_cast<char>('0' + pick(10));
+    return text;
+  };
+  std::string cell;
+  const int sign = pick(6);
+  if (sign == 0) cell += '-';
+  if (sign == 1) cell += '+';
+  char buffer[64];
+  const double magnitude = std::ldexp(static_cast<double>(rng() >> 11), -pick(80));
+  switch (pick(9)) {
+    case 0: cell += digits(1 + pick(19)); break;                                      // integers
+    case 1: cell += digits(pick(9)) + "." + digits(1 + pick(19)); break;              // decimals
+    case 2: cell += digits(1 + pick(3)) + "." + digits(1 + pick(8)); break;           // short ones
+    case 3: cell += pick(2) == 0 ? "." + digits(1 + pick(6)) : digits(1 + pick(6)) + "."; break;
+    case 4: std::snprintf(buffer, sizeof buffer, "%g", magnitude); cell += buffer; break;
+    case 5: std::snprintf(buffer, sizeof buffer, "%.17g", magnitude); cell += buffer; break;
+    case 6: std::snprintf(buffer, sizeof buffer, "%.9g", magnitude); cell += buffer; break;
+    case 7:  // exponents
+      cell += digits(1 + pick(4)) + "." + digits(pick(4)) + (pick(2) == 0 ? "e-" : "E+") + digits(1 + pick(2));
+      break;
+    default: cell += std::to_string(pick(2048)); break;                              // blackbox_decode's
+  }
+  const char* const blanks[] = {"", "", "", " ", "  ", "\t"};
+  return blanks[pick(6)] + cell + blanks[pick(6)];
+}
+
+TEST(BlackboxCsv, EveryPathReadsRandomNumbersToTheCorrectlyRoundedDouble) {
+  // Rows of one plain decimal per field take the two-halves path; a row with a quoted cell, one with a
+  // cell after the fields' under an empty last header column, CRLF lines and long or odd numbers take
+  // the others. Every value must be strtod's, bit for bit, in the topic read from a string stream and
+  // from one that cannot seek.
+  std::mt19937_64 rng(20240611);
+  const int columns = 23;
+  std::string csv = "time_us";
+  for (int c = 1; c <= columns; ++c) csv += ",c" + std::to_string(c);
+  csv += ",\n";
+  std::vector<std::vector<std::string>> cells;
+  for (int row = 0; row < 3000; ++row) {
+    std::vector<std::string> texts = {std::to_string(1000 + row)};
+    for (int c = 1; c <= columns; ++c) texts.push_back(RandomNumberCell(rng));
+    std::string line;
+    for (std::size_t c = 0; c < texts.size(); ++c) {
+      if (c > 0) line += ',';
+      if (row % 97 == 5 && c == 7) {  // quoted (blanks outside the quotes: inside they are the cell's)
+        std::string& text = texts[c];
+        text.erase(std::remove_if(text.begin(), text.end(), [](char ch) { return ch == ' ' || ch == '\t'; }),
+                   text.end());
+        line += " \"" + text + "\" ";
+      } else {
+        line += texts[c];
+      }
+    }
+    if (row % 13 == 0) line += ',';  // the empty cell under the empty last header column, or none
+    line += row % 7 == 3 ? "\r\n" : "\n";
+    csv += line;
+    cells.push_back(std::move(texts));
+  }
+  InMemoryBuffer buffer(csv);
+  std::istream unseekable(&buffer);
+  const Topic from_unseekable = ReadBlackboxCsvTopic(unseekable, "f.csv");
+  const Topic topic = TopicOf(csv);
+  ASSERT_EQ(topic.time_s.size(), cells.size());
+  ASSERT_EQ(from_unseekable.time_s, topic.time_s);
+  for (int c = 1; c <= columns; ++c) {
+    const std::vector<double>& values = *topic.Column("c" + std::to_string(c));
+    const std::vector<double>& unseekable_values = *from_unseekable.Column("c" + std::to_string(c));
+    ASSERT_EQ(values.size(), cells.size());
+    for (std::size_t row = 0; row < cells.size(); ++row) {
+      std::string text = cells[row][static_cast<std::size_t>(c)];
+      const double expected = std::strtod(text.c_str(), nullptr);
+      ASSERT_EQ(std::memcmp(&values[row], &expected, sizeof expected), 0)
+          << "row " << row << " column " << c << ": \"" << text << "\" read as " << values[row];
+      ASSERT_EQ(std::memcmp(&unseekable_values[row], &expected, sizeof expected), 0) << text;
+    }
+  }
+  EXPECT_EQ(SummaryOf(csv).topics[0].rows, static_cast<std::int64_t>(cells.size()));
+}
+
+TEST(BlackboxCsv, WideRowsOffThePlainPathGiveTheSameErrorsAndValues) {
+  std::string header = "time_us";
+  for (int c = 1; c <= 15; ++c) header += ",c" + std::to_string(c);
+  header += "\n";
+  std::string good = "1000";
+  for (int c = 1; c <= 15; ++c) good += "," + std::to_string(c) + ".5";
+  good += "\n";
+  const auto row_with = [&](int column, const std::string& text) {
+    std::string row = "2000";
+    for (int c = 1; c <= 15; ++c) row += "," + (c == column ? text : std::to_string(c) + ".5");
+    return row + "\n";
+  };
+  // A bad cell in the first half, in the second, the last; a row a cell short, one a cell long.
+  EXPECT_EQ(ErrorOf(header + good + row_with(2, "1.2.3")),
+            "f.csv:3: expected a number in column \"c2\", found \"1.2.3\"");
+  EXPECT_EQ(ErrorOf(header + good + row_with(12, "0x10")),
+            "f.csv:3: expected a number in column \"c12\", found \"0x10\"");
+  EXPECT_EQ(ErrorOf(header + good + row_with(15, "7 7")),
+            "f.csv:3: expected a number in column \"c15\", found \"7 7\"");
+  EXPECT_EQ(ErrorOf(header + good + "2000,1,2,3,4,5,6,7,8,9,10,11,12,13,14\n"),
+            "f.csv:3: expected 16 cells (as in the header on line 1), found 15 cells");
+  EXPECT_EQ(ErrorOf(header + good + "2000,1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16\n"),
+            "f.csv:3: expected at most 16 cells (as in the header on line 1), found 17 cells");
+  EXPECT_EQ(ErrorOf(header + good + row_with(9, "\"9,5\"")),
+            "f.csv:3: expected a number in column \"c9\", found \"9,5\"");
+  // Empty cells, blanks and tabs around numbers, a long number and an exponent on the same row.
+  const Topic topic = TopicOf(header + good + "2000, 1 ,\t2\t,,-0,+5,.25,5.,1e2,12345678901234567,"
+                                               "0.000000000000000001, 11 , 12,13,14,\n");
+  ASSERT_EQ(topic.time_s.size(), 2u);
+  EXPECT_EQ((*topic.Column("c1"))[1], 1.0);
+  EXPECT_EQ((*topic.Column("c2"))[1], 2.0);
+  EXPECT_TRUE(std::isnan((*topic.Column("c3"))[1]));
+  EXPECT_TRUE(std::signbit((*topic.Column("c4"))[1]));
+  EXPECT_EQ((*topic.Column("c5"))[1], 5.0);
+  EXPECT_EQ((*topic.Column("c6"))[1], 0.25);
+  EXPECT_EQ((*topic.Column("c7"))[1], 5.0);
+  EXPECT_EQ((*topic.Column("c8"))[1], 100.0);
+  EXPECT_EQ((*topic.Column("c9"))[1], 12345678901234567.0);
+  EXPECT_EQ((*topic.Column("c10"))[1], 1e-18);
+  EXPECT_EQ((*topic.Column("c11"))[1], 11.0);
+  EXPECT_TRUE(std::isnan((*topic.Column("c15"))[1]));
+}
+
+TEST(BlackboxCsv, ReadsMoreRowsThanTheFirstRowsOfAStreamSuggest) {
+  // The columns are reserved after 256 rows for the rows the stream holds at their bytes per row; here
+  // the later rows are far shorter, so there are many more of them than reserved for.
+  std::string csv = "time_us,value,other\n";
+  for (int row = 0; row < 6000; ++row) {
+    csv += std::to_string(row) + (row < 300 ? ",12345.678901234,98765.4321012\n" : ",1,2\n");
+  }
+  InMemoryBuffer buffer(csv);
+  std::istream unseekable(&buffer);
+  for (const Topic& topic : {TopicOf(csv), ReadBlackboxCsvTopic(unseekable, "f.csv")}) {
+    ASSERT_EQ(topic.time_s.size(), 6000u);
+    EXPECT_EQ(topic.time_s[5999], 5999e-6);
+    EXPECT_EQ((*topic.Column("value"))[299], 12345.678901234);
+    EXPECT_EQ((*topic.Column("other"))[5999], 2.0);
   }
 }
 
