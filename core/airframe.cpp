@@ -17,6 +17,14 @@ void Require(bool ok, const std::string& field, const std::string& expected, dou
   }
 }
 
+// An identified 95 % interval, where there is one: finite, lo <= hi, and lo >= 0 (lo > 0 for `positive`).
+void RequireInterval(const std::optional<Interval>& ci, const std::string& field, bool positive) {
+  if (!ci) return;
+  const bool lo_ok = positive ? ci->lo > 0.0 : ci->lo >= 0.0;
+  Require(std::isfinite(ci->lo) && std::isfinite(ci->hi) && lo_ok && ci->lo <= ci->hi, field,
+          positive ? "an interval [lo, hi] with 0 < lo <= hi" : "an interval [lo, hi] with 0 <= lo <= hi", ci->hi);
+}
+
 }  // namespace
 
 void Airframe::Validate() const {
@@ -64,13 +72,14 @@ void Airframe::Validate() const {
   Require(std::isfinite(aero.quadratic_drag_N_per_m2_s2) && aero.quadratic_drag_N_per_m2_s2 >= 0.0,
           "aero.quadratic_drag_N_per_m2_s2", "a value >= 0", aero.quadratic_drag_N_per_m2_s2);
   Require(std::isfinite(aero.centre_offset_m), "aero.centre_offset_m", "a finite value", aero.centre_offset_m);
-  for (const auto& [field, ci] : {std::pair{"motor.time_constant_s_ci95", m.time_constant_ci95_s},
-                                 std::pair{"motor.delay_s_ci95", m.delay_ci95_s}}) {
-    if (ci) {
-      Require(std::isfinite(ci->lo) && std::isfinite(ci->hi) && ci->lo >= 0.0 && ci->lo <= ci->hi, field,
-              "an interval [lo, hi] with 0 <= lo <= hi", ci->hi);
-    }
+  RequireInterval(m.time_constant_ci95_s, "motor.time_constant_s_ci95", false);
+  RequireInterval(m.delay_ci95_s, "motor.delay_s_ci95", false);
+  if (inertia_ci95_kg_m2) {
+    const char* interval_axes[] = {"inertia_ci95_kg_m2.x", "inertia_ci95_kg_m2.y", "inertia_ci95_kg_m2.z"};
+    for (std::size_t i = 0; i < 3; ++i) RequireInterval((*inertia_ci95_kg_m2)[i], interval_axes[i], true);
   }
+  RequireInterval(thrust_coefficient_ci95_N_per_rad2_s2, "thrust_coefficient_ci95_N_per_rad2_s2", true);
+  RequireInterval(torque_coefficient_ci95_Nm_per_rad2_s2, "torque_coefficient_ci95_Nm_per_rad2_s2", true);
   const double hover = HoverSpeed();
   Require(hover < m.speed_max_rad_s, "motor.speed_max_rad_s",
           "a maximum above the hover speed sqrt(m g / 4 c_T) = " + std::to_string(hover) + " rad/s",

@@ -76,6 +76,11 @@ struct Airframe {
   std::array<Rotor, 4> rotors{};
   MotorModel motor{};
   AeroModel aero{};
+  /// Identified 95 % intervals (optional, `quadtune identify --vehicle`); robustness spreads can draw
+  /// the inertia, c_T and c_Q from them.
+  std::optional<std::array<Interval, 3>> inertia_ci95_kg_m2;       ///< Jx, Jy, Jz [kg·m²]
+  std::optional<Interval> thrust_coefficient_ci95_N_per_rad2_s2;   ///< c_T [N/(rad/s)²]
+  std::optional<Interval> torque_coefficient_ci95_Nm_per_rad2_s2;  ///< c_Q [N·m/(rad/s)²]
 
   /// Throws std::invalid_argument naming the field, what was expected and what was found.
   void Validate() const;

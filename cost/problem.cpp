@@ -60,6 +60,13 @@ void Problem::Validate() const {
     throw std::invalid_argument(
         "spread.motor_from_identified_intervals: the airframe has no motor *_ci95 intervals (run quadtune identify)");
   }
+  if (s.airframe_from_identified_intervals &&
+      !(airframe.inertia_ci95_kg_m2 || airframe.thrust_coefficient_ci95_N_per_rad2_s2 ||
+        airframe.torque_coefficient_ci95_Nm_per_rad2_s2)) {
+    throw std::invalid_argument(
+        "spread.airframe_from_identified_intervals: the airframe has no inertia/thrust/torque *_ci95 intervals "
+        "(run quadtune identify --vehicle)");
+  }
   if (!(limits.max_overshoot_percent >= 0.0) || !(limits.max_saturated_fraction >= 0.0)) {
     throw std::invalid_argument("limits: expected non-negative limits");
   }
@@ -121,6 +128,23 @@ std::vector<Airframe> SpreadAirframes(const Airframe& nominal, const Spread& spr
       a.motor.delay_s = std::max(0.0, from_interval(*nominal.motor.delay_ci95_s, a.motor.delay_s));
     } else {
       a.motor.delay_s *= factor(spread.motor_delay_fraction);
+    }
+    // Last, so that the draws above are those of a spread without the body intervals.
+    if (spread.airframe_from_identified_intervals) {
+      if (nominal.inertia_ci95_kg_m2) {
+        for (int i = 0; i < 3; ++i) {
+          a.inertia_kg_m2[i] =
+              from_interval((*nominal.inertia_ci95_kg_m2)[static_cast<std::size_t>(i)], a.inertia_kg_m2[i]);
+        }
+      }
+      if (nominal.thrust_coefficient_ci95_N_per_rad2_s2) {
+        a.thrust_coefficient_N_per_rad2_s2 =
+            from_interval(*nominal.thrust_coefficient_ci95_N_per_rad2_s2, a.thrust_coefficient_N_per_rad2_s2);
+      }
+      if (nominal.torque_coefficient_ci95_Nm_per_rad2_s2) {
+        a.torque_coefficient_Nm_per_rad2_s2 =
+            from_interval(*nominal.torque_coefficient_ci95_Nm_per_rad2_s2, a.torque_coefficient_Nm_per_rad2_s2);
+      }
     }
     airframes.push_back(a);
   }

@@ -24,7 +24,9 @@ struct ScenarioTerm {
 /// Robustness spread: the plant of every scenario is also flown with `samples` perturbed airframes
 /// (the controller keeps the nominal model). Each quantity is scaled by (1 + δ), δ uniform in
 /// [−f, +f] or normal with σ = f. T_m and τ may instead be drawn from the airframe's identified 95 %
-/// intervals (uniform inside, or normal with σ = half-width/1.96).
+/// intervals (uniform inside, or normal with σ = half-width/1.96), and so may Jx, Jy, Jz, c_T and c_Q
+/// (c_Q is spread only that way); a quantity without an interval keeps its fraction. The body draws
+/// come after all the others, so turning them on leaves every other quantity's draw as it was.
 struct Spread {
   enum class Distribution { kUniform, kNormal };
   int samples = 0;  ///< 0: nominal airframe only
@@ -35,6 +37,7 @@ struct Spread {
   double motor_time_constant_fraction = 0.0;
   double motor_delay_fraction = 0.0;
   bool motor_from_identified_intervals = false;
+  bool airframe_from_identified_intervals = false;  ///< inertia, c_T, c_Q from the airframe's *_ci95
   std::uint64_t seed = 1;
   bool include_nominal = true;  ///< fly the nominal airframe too
 };

@@ -29,15 +29,21 @@ int SpinFromText(YamlMap& rotor) {
   rotor.Fail("spin", "cw or ccw (seen from above)", Quoted(spin));
 }
 
-// An identified 95 % interval [lo, hi] (optional key).
-std::optional<Interval> OptionalInterval(YamlMap& map, const char* key) {
-  if (!map.Has(key)) return std::nullopt;
-  const std::vector<double> v = map.ListOfNumbers(key, 2, "s");
-  if (!(v[0] >= 0.0 && v[0] <= v[1])) {
-    map.Fail(key, "an interval [lo, hi] with 0 <= lo <= hi",
+// An identified 95 % interval [lo, hi] (required key); lo may be 0 unless `positive`.
+Interval RequiredInterval(YamlMap& map, const char* key, const char* unit, bool positive) {
+  const std::vector<double> v = map.ListOfNumbers(key, 2, unit);
+  const bool lo_ok = positive ? v[0] > 0.0 : v[0] >= 0.0;
+  if (!(lo_ok && v[0] <= v[1])) {
+    map.Fail(key, positive ? "an interval [lo, hi] with 0 < lo <= hi" : "an interval [lo, hi] with 0 <= lo <= hi",
              "[" + ShortestText(v[0]) + ", " + ShortestText(v[1]) + "]");
   }
   return Interval{.lo = v[0], .hi = v[1]};
+}
+
+// The same, as an optional key.
+std::optional<Interval> OptionalInterval(YamlMap& map, const char* key, const char* unit, bool positive) {
+  if (!map.Has(key)) return std::nullopt;
+  return RequiredInterval(map, key, unit, positive);
 }
 
 }  // namespace
@@ -60,8 +66,17 @@ AirframeFile ReadAirframeFile(const std::filesystem::path& path) {
   a.gravity_m_s2 = root.Number("gravity_m_s2", "m/s^2");
   YamlMap& inertia = root.Map("inertia_kg_m2");
   a.inertia_kg_m2 = {inertia.Number("x", "kg m^2"), inertia.Number("y", "kg m^2"), inertia.Number("z", "kg m^2")};
+  if (root.Has("inertia_ci95_kg_m2")) {
+    YamlMap& ci = root.Map("inertia_ci95_kg_m2");
+    a.inertia_ci95_kg_m2 = {RequiredInterval(ci, "x", "kg m^2", true), RequiredInterval(ci, "y", "kg m^2", true),
+                            RequiredInterval(ci, "z", "kg m^2", true)};
+  }
   a.thrust_coefficient_N_per_rad2_s2 = root.Number("thrust_coefficient_N_per_rad2_s2", "N/(rad/s)^2");
+  a.thrust_coefficient_ci95_N_per_rad2_s2 =
+      OptionalInterval(root, "thrust_coefficient_ci95_N_per_rad2_s2", "N/(rad/s)^2", true);
   a.torque_coefficient_Nm_per_rad2_s2 = root.Number("torque_coefficient_Nm_per_rad2_s2", "N m/(rad/s)^2");
+  a.torque_coefficient_ci95_Nm_per_rad2_s2 =
+      OptionalInterval(root, "torque_coefficient_ci95_Nm_per_rad2_s2", "N m/(rad/s)^2", true);
   a.rotor_inertia_kg_m2 = root.Number("rotor_inertia_kg_m2", "kg m^2");
   const std::vector<YamlMap*> rotors = root.ListOfMaps("rotors", 4, "rotor maps {name, position_m, spin}");
   for (std::size_t i = 0; i < 4; ++i) {
@@ -80,8 +95,8 @@ AirframeFile ReadAirframeFile(const std::filesystem::path& path) {
   m.speed_max_rad_s = motor.Number("speed_max_rad_s", "rad/s");
   m.throttle_slope_rad_s = motor.OptionalNumber("throttle_slope_rad_s", "rad/s").value_or(0.0);
   m.throttle_offset_rad_s = motor.OptionalNumber("throttle_offset_rad_s", "rad/s").value_or(0.0);
-  m.time_constant_ci95_s = OptionalInterval(motor, "time_constant_ci95_s");
-  m.delay_ci95_s = OptionalInterval(motor, "delay_ci95_s");
+  m.time_constant_ci95_s = OptionalInterval(motor, "time_constant_ci95_s", "s", false);
+  m.delay_ci95_s = OptionalInterval(motor, "delay_ci95_s", "s", false);
   if (root.Has("aero")) {
     YamlMap& aero = root.Map("aero");
     a.aero.linear_drag_xy_1_s = aero.OptionalNumber("linear_drag_xy_1_s", "1/s").value_or(0.0);
@@ -106,6 +121,12 @@ std::string AirframeYaml(const AirframeFile& file) {
   auto number = [](YAML::Emitter& out, const char* key, double value, const char* unit) {
     out << YAML::Key << key << YAML::Value << ShortestText(value) << YAML::Comment(unit);
   };
+  auto interval = [](YAML::Emitter& out, const char* key, const std::optional<Interval>& ci, const char* unit) {
+    if (!ci) return;
+    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << ShortestText(ci->lo)
+        << ShortestText(ci->hi) << YAML::EndSeq
+        << YAML::Comment(std::string("identified 95 % interval [") + unit + "]");
+  };
   YAML::Emitter out;
   out << YAML::Comment("quadtune airframe (FLU body axes, SI units). Written by quadtune.") << YAML::Newline;
   out << YAML::BeginMap;
@@ -118,8 +139,17 @@ std::string AirframeYaml(const AirframeFile& file) {
   number(out, "y", a.inertia_kg_m2.y(), "kg m^2");
   number(out, "z", a.inertia_kg_m2.z(), "kg m^2");
   out << YAML::EndMap;
+  if (a.inertia_ci95_kg_m2) {
+    out << YAML::Key << "inertia_ci95_kg_m2" << YAML::Value << YAML::BeginMap;
+    interval(out, "x", (*a.inertia_ci95_kg_m2)[0], "kg m^2");
+    interval(out, "y", (*a.inertia_ci95_kg_m2)[1], "kg m^2");
+    interval(out, "z", (*a.inertia_ci95_kg_m2)[2], "kg m^2");
+    out << YAML::EndMap;
+  }
   number(out, "thrust_coefficient_N_per_rad2_s2", a.thrust_coefficient_N_per_rad2_s2, "N/(rad/s)^2: f = c_T w^2");
+  interval(out, "thrust_coefficient_ci95_N_per_rad2_s2", a.thrust_coefficient_ci95_N_per_rad2_s2, "N/(rad/s)^2");
   number(out, "torque_coefficient_Nm_per_rad2_s2", a.torque_coefficient_Nm_per_rad2_s2, "N m/(rad/s)^2: |tau| = c_Q w^2");
+  interval(out, "torque_coefficient_ci95_Nm_per_rad2_s2", a.torque_coefficient_ci95_Nm_per_rad2_s2, "N m/(rad/s)^2");
   number(out, "rotor_inertia_kg_m2", a.rotor_inertia_kg_m2, "kg m^2, one rotor");
   out << YAML::Key << "rotors" << YAML::Value << YAML::BeginSeq;
   for (std::size_t i = 0; i < 4; ++i) {
@@ -144,13 +174,8 @@ std::string AirframeYaml(const AirframeFile& file) {
     number(out, "throttle_slope_rad_s", m.throttle_slope_rad_s, "w = slope * throttle + offset");
     number(out, "throttle_offset_rad_s", m.throttle_offset_rad_s, "rad/s");
   }
-  auto interval = [&](const char* key, const std::optional<Interval>& ci) {
-    if (!ci) return;
-    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << ShortestText(ci->lo)
-        << ShortestText(ci->hi) << YAML::EndSeq << YAML::Comment("identified 95 % interval [s]");
-  };
-  interval("time_constant_ci95_s", m.time_constant_ci95_s);
-  interval("delay_ci95_s", m.delay_ci95_s);
+  interval(out, "time_constant_ci95_s", m.time_constant_ci95_s, "s");
+  interval(out, "delay_ci95_s", m.delay_ci95_s, "s");
   out << YAML::EndMap;
   const AeroModel& aero = a.aero;
   if (aero.HasDrag() || aero.centre_offset_m != 0.0) {

@@ -1,6 +1,8 @@
 // Airframe YAML files (configs/airframes/*.yaml): load with full checking, save in the same schema.
 //   name, description?, mass_kg, gravity_m_s2, inertia_kg_m2: {x, y, z},
-//   thrust_coefficient_N_per_rad2_s2, torque_coefficient_Nm_per_rad2_s2, rotor_inertia_kg_m2,
+//   inertia_ci95_kg_m2?: {x: [lo, hi], y: [lo, hi], z: [lo, hi]} (all three when given),
+//   thrust_coefficient_N_per_rad2_s2, thrust_coefficient_ci95_N_per_rad2_s2?: [lo, hi],
+//   torque_coefficient_Nm_per_rad2_s2, torque_coefficient_ci95_Nm_per_rad2_s2?: [lo, hi], rotor_inertia_kg_m2,
 //   rotors: 4 × {name?, position_m: [x, y, z] (FLU body axes), spin: cw|ccw (seen from above)},
 //   motor: {time_constant_s, time_constant_fall_s?, delay_s, speed_min_rad_s, speed_max_rad_s,
 //           throttle_slope_rad_s?, throttle_offset_rad_s?, time_constant_ci95_s?: [lo, hi],
@@ -8,6 +10,7 @@
 //   aero?: {linear_drag_xy_1_s?, linear_drag_z_1_s?, quadratic_drag_N_per_m2_s2?, centre_offset_m?}
 //          (each 0 when left out; no aero map = no drag),
 //   sources?: {key: text}
+// The *_ci95 keys are identified 95 % intervals (`quadtune identify`; the body ones with 0 < lo <= hi).
 // Every other key is an error; every error is an InputError "FILE:LINE: KEY: expected …, found …".
 #pragma once
 

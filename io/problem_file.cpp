@@ -365,6 +365,7 @@ Spread ReadSpread(YamlMap& root) {
     if (!(*value >= 0.0 && *value < 1.0)) m.Fail(key, "a fraction in [0, 1)", ShortestText(*value));
   }
   if (const auto b = OptionalBool(m, "motor_from_identified_intervals")) s.motor_from_identified_intervals = *b;
+  if (const auto b = OptionalBool(m, "airframe_from_identified_intervals")) s.airframe_from_identified_intervals = *b;
   if (const auto b = OptionalBool(m, "include_nominal")) s.include_nominal = *b;
   if (const auto seed = OptionalSeed(m, "seed")) s.seed = *seed;
   return s;

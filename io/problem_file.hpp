@@ -12,7 +12,8 @@
 //                seed? (waypoint, wind-hover: turbulence)}, …]
 //   spread?: {samples, distribution: uniform|normal, mass_fraction, inertia_fraction,
 //             thrust_coefficient_fraction, motor_time_constant_fraction, motor_delay_fraction,
-//             motor_from_identified_intervals: true|false, include_nominal: true|false, seed}
+//             motor_from_identified_intervals: true|false, airframe_from_identified_intervals: true|false,
+//             include_nominal: true|false, seed}
 //   limits?: {max_overshoot_percent, max_saturated_fraction, min_gain_margin_db, min_phase_margin_deg,
 //             max_peak_sensitivity_db, margin_loops: [rate|rate_roll|rate_pitch|rate_yaw|position|
 //             position_x|position_y|position_z, …] (default when a margin limit is given: rate)}

@@ -2,6 +2,7 @@
 // validation with messages naming the field.
 #include "cost/objective.hpp"
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <thread>
@@ -196,6 +197,13 @@ TEST(Problem, BadProblemsNameTheField) {
   Problem intervals = CascadeProblem();
   intervals.spread.motor_from_identified_intervals = true;
   EXPECT_NE(message(intervals).find("*_ci95"), std::string::npos);
+  Problem body = CascadeProblem();
+  body.spread.airframe_from_identified_intervals = true;
+  EXPECT_EQ(message(body),
+            "spread.airframe_from_identified_intervals: the airframe has no inertia/thrust/torque *_ci95 intervals "
+            "(run quadtune identify --vehicle)");
+  body.airframe.torque_coefficient_ci95_Nm_per_rad2_s2 = Interval{7e-7, 8e-7};  // one interval is enough
+  EXPECT_EQ(message(body), "no error");
 }
 
 TEST(Spread, PerturbedAirframesAreDeterministicAndInsideTheirRanges) {
@@ -227,6 +235,93 @@ TEST(Spread, PerturbedAirframesAreDeterministicAndInsideTheirRanges) {
     if (x.mass_kg != nominal.mass_kg) {
       EXPECT_LE(x.motor.time_constant_s, 0.040);
     }
+  }
+}
+
+TEST(Spread, BodyQuantitiesFromIdentifiedIntervals) {
+  Spread off;
+  off.samples = 200;
+  off.mass_fraction = 0.1;
+  off.inertia_fraction = 0.2;
+  off.thrust_coefficient_fraction = 0.1;
+  off.motor_time_constant_fraction = 0.3;
+  off.motor_delay_fraction = 0.2;
+  off.seed = 5;
+  const Airframe nominal = test::PaperAirframe(0.02, 0.004);
+  Airframe identified = nominal;
+  const std::array<Interval, 3> inertia{{{0.010, 0.012}, {0.0105, 0.0110}, {0.012, 0.013}}};
+  const Interval thrust{3.0e-5, 3.2e-5}, torque{7.0e-7, 8.0e-7};
+  identified.inertia_ci95_kg_m2 = inertia;
+  identified.thrust_coefficient_ci95_N_per_rad2_s2 = thrust;
+  identified.torque_coefficient_ci95_Nm_per_rad2_s2 = torque;
+
+  // Flag off: the intervals change nothing, draw for draw.
+  const auto before = SpreadAirframes(nominal, off), with_intervals = SpreadAirframes(identified, off);
+  ASSERT_EQ(before.size(), 201u);
+  ASSERT_EQ(with_intervals.size(), before.size());
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    EXPECT_EQ(with_intervals[i].mass_kg, before[i].mass_kg);
+    EXPECT_EQ(with_intervals[i].inertia_kg_m2, before[i].inertia_kg_m2);
+    EXPECT_EQ(with_intervals[i].thrust_coefficient_N_per_rad2_s2, before[i].thrust_coefficient_N_per_rad2_s2);
+    EXPECT_EQ(with_intervals[i].torque_coefficient_Nm_per_rad2_s2, nominal.torque_coefficient_Nm_per_rad2_s2);
+    EXPECT_EQ(with_intervals[i].motor.time_constant_s, before[i].motor.time_constant_s);
+    EXPECT_EQ(with_intervals[i].motor.delay_s, before[i].motor.delay_s);
+  }
+
+  // Flag on: inertia, c_T and c_Q inside their intervals; the other draws as with the flag off.
+  Spread on = off;
+  on.airframe_from_identified_intervals = true;
+  const auto a = SpreadAirframes(identified, on), b = SpreadAirframes(identified, on);
+  ASSERT_EQ(a.size(), before.size());
+  EXPECT_EQ(a[0].inertia_kg_m2, nominal.inertia_kg_m2);  // nominal first, untouched
+  EXPECT_EQ(a[0].torque_coefficient_Nm_per_rad2_s2, nominal.torque_coefficient_Nm_per_rad2_s2);
+  auto inside = [](double value, const Interval& ci) { return value >= ci.lo && value <= ci.hi; };
+  double torque_lo = INFINITY, torque_hi = 0.0;
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_TRUE(inside(a[i].inertia_kg_m2[k], inertia[static_cast<std::size_t>(k)])) << i << " " << k;
+      EXPECT_EQ(a[i].inertia_kg_m2[k], b[i].inertia_kg_m2[k]);  // deterministic for the seed
+    }
+    EXPECT_TRUE(inside(a[i].thrust_coefficient_N_per_rad2_s2, thrust)) << i;
+    EXPECT_TRUE(inside(a[i].torque_coefficient_Nm_per_rad2_s2, torque)) << i;
+    EXPECT_EQ(a[i].thrust_coefficient_N_per_rad2_s2, b[i].thrust_coefficient_N_per_rad2_s2);
+    EXPECT_EQ(a[i].torque_coefficient_Nm_per_rad2_s2, b[i].torque_coefficient_Nm_per_rad2_s2);
+    EXPECT_EQ(a[i].mass_kg, before[i].mass_kg);
+    EXPECT_EQ(a[i].motor.time_constant_s, before[i].motor.time_constant_s);
+    EXPECT_EQ(a[i].motor.delay_s, before[i].motor.delay_s);
+    EXPECT_NE(a[i].inertia_kg_m2.x(), a[i].inertia_kg_m2.y());  // three draws, not one factor
+    torque_lo = std::min(torque_lo, a[i].torque_coefficient_Nm_per_rad2_s2);
+    torque_hi = std::max(torque_hi, a[i].torque_coefficient_Nm_per_rad2_s2);
+  }
+  EXPECT_LT(torque_lo, 7.1e-7);  // 200 uniform draws cover most of the interval
+  EXPECT_GT(torque_hi, 7.9e-7);
+  Spread other_seed = on;
+  other_seed.seed = 6;
+  EXPECT_NE(SpreadAirframes(identified, other_seed)[1].thrust_coefficient_N_per_rad2_s2,
+            a[1].thrust_coefficient_N_per_rad2_s2);
+
+  // Normal: σ = half-width / 1.96, so about 95 % of the draws fall inside.
+  Spread normal = on;
+  normal.distribution = Spread::Distribution::kNormal;
+  int thrust_inside = 0;
+  double thrust_sum = 0.0;
+  const auto n = SpreadAirframes(identified, normal);
+  for (std::size_t i = 1; i < n.size(); ++i) {
+    thrust_inside += inside(n[i].thrust_coefficient_N_per_rad2_s2, thrust) ? 1 : 0;
+    thrust_sum += n[i].thrust_coefficient_N_per_rad2_s2;
+  }
+  EXPECT_GE(thrust_inside, 180);
+  EXPECT_LE(thrust_inside, 199);
+  EXPECT_NEAR(thrust_sum / 200.0, 3.1e-5, 0.02e-5);
+
+  // Only c_T identified: the inertia keeps its fraction (the flag-off draw), c_Q stays nominal.
+  Airframe thrust_only = nominal;
+  thrust_only.thrust_coefficient_ci95_N_per_rad2_s2 = thrust;
+  const auto t = SpreadAirframes(thrust_only, on);
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    EXPECT_EQ(t[i].inertia_kg_m2, before[i].inertia_kg_m2);
+    EXPECT_EQ(t[i].torque_coefficient_Nm_per_rad2_s2, nominal.torque_coefficient_Nm_per_rad2_s2);
+    EXPECT_TRUE(inside(t[i].thrust_coefficient_N_per_rad2_s2, thrust)) << i;
   }
 }
 

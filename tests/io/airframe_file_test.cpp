@@ -2,6 +2,10 @@
 // airframes load, round-trip through Save exactly, and paper_table1 is docs/model.md §1.2.
 #include "io/airframe_file.hpp"
 
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include "io/input_error.hpp"
@@ -209,6 +213,14 @@ TEST(AirframeFile, PaperTable1IsDclipidSection12) {
   EXPECT_EQ(a.motor.speed_max_rad_s, 800.0);
 }
 
+void ExpectSameInterval(const std::optional<Interval>& a, const std::optional<Interval>& b, const char* what) {
+  ASSERT_EQ(a.has_value(), b.has_value()) << what;
+  if (a) {
+    EXPECT_EQ(a->lo, b->lo) << what;
+    EXPECT_EQ(a->hi, b->hi) << what;
+  }
+}
+
 void ExpectSame(const AirframeFile& x, const AirframeFile& y) {
   const Airframe& a = x.airframe;
   const Airframe& b = y.airframe;
@@ -225,16 +237,18 @@ void ExpectSame(const AirframeFile& x, const AirframeFile& y) {
   }
   EXPECT_EQ(a.motor.time_constant_s, b.motor.time_constant_s);
   EXPECT_EQ(a.motor.time_constant_fall_s, b.motor.time_constant_fall_s);
-  EXPECT_EQ(a.motor.time_constant_ci95_s.has_value(), b.motor.time_constant_ci95_s.has_value());
-  EXPECT_EQ(a.motor.delay_ci95_s.has_value(), b.motor.delay_ci95_s.has_value());
-  if (a.motor.time_constant_ci95_s && b.motor.time_constant_ci95_s) {
-    EXPECT_EQ(a.motor.time_constant_ci95_s->lo, b.motor.time_constant_ci95_s->lo);
-    EXPECT_EQ(a.motor.time_constant_ci95_s->hi, b.motor.time_constant_ci95_s->hi);
+  ExpectSameInterval(a.motor.time_constant_ci95_s, b.motor.time_constant_ci95_s, "motor.time_constant_ci95_s");
+  ExpectSameInterval(a.motor.delay_ci95_s, b.motor.delay_ci95_s, "motor.delay_ci95_s");
+  ASSERT_EQ(a.inertia_ci95_kg_m2.has_value(), b.inertia_ci95_kg_m2.has_value());
+  if (a.inertia_ci95_kg_m2) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      ExpectSameInterval((*a.inertia_ci95_kg_m2)[i], (*b.inertia_ci95_kg_m2)[i], "inertia_ci95_kg_m2");
+    }
   }
-  if (a.motor.delay_ci95_s && b.motor.delay_ci95_s) {
-    EXPECT_EQ(a.motor.delay_ci95_s->lo, b.motor.delay_ci95_s->lo);
-    EXPECT_EQ(a.motor.delay_ci95_s->hi, b.motor.delay_ci95_s->hi);
-  }
+  ExpectSameInterval(a.thrust_coefficient_ci95_N_per_rad2_s2, b.thrust_coefficient_ci95_N_per_rad2_s2,
+                     "thrust_coefficient_ci95_N_per_rad2_s2");
+  ExpectSameInterval(a.torque_coefficient_ci95_Nm_per_rad2_s2, b.torque_coefficient_ci95_Nm_per_rad2_s2,
+                     "torque_coefficient_ci95_Nm_per_rad2_s2");
   EXPECT_EQ(a.aero.linear_drag_xy_1_s, b.aero.linear_drag_xy_1_s);
   EXPECT_EQ(a.aero.linear_drag_z_1_s, b.aero.linear_drag_z_1_s);
   EXPECT_EQ(a.aero.quadratic_drag_N_per_m2_s2, b.aero.quadratic_drag_N_per_m2_s2);
@@ -290,6 +304,80 @@ TEST(AirframeFile, DragAndMotorIntervalsRoundTrip) {
   const std::string negative = Replace(text, "linear_drag_xy_1_s: 0.37", "linear_drag_xy_1_s: -0.37");
   EXPECT_EQ(LoadError(dir, negative),
             At(dir, negative, "linear_drag_xy_1_s") + "aero.linear_drag_xy_1_s: expected a value >= 0, found -0.37");
+}
+
+TEST(AirframeFile, VehicleIntervalsRoundTripAndAreChecked) {
+  ScratchDir dir;
+  std::string text = Replace(kValid, "  z: 0.018\n",
+                             "  z: 0.018\ninertia_ci95_kg_m2:\n  x: [0.009, 0.011]\n  y: [0.0095, 0.0105]\n"
+                             "  z: [0.017, 0.019]\n");
+  text = Replace(text, "thrust_coefficient_N_per_rad2_s2: 6e-6\n",
+                 "thrust_coefficient_N_per_rad2_s2: 6e-6\nthrust_coefficient_ci95_N_per_rad2_s2: [5.8e-6, 6.2e-6]\n");
+  text = Replace(text, "torque_coefficient_Nm_per_rad2_s2: 1e-7\n",
+                 "torque_coefficient_Nm_per_rad2_s2: 1e-7\ntorque_coefficient_ci95_Nm_per_rad2_s2: [9e-8, 1.1e-7]\n");
+  const AirframeFile file = ReadAirframeFile(WriteFile(dir / "frame.yaml", text));
+  const Airframe& a = file.airframe;
+  ASSERT_TRUE(a.inertia_ci95_kg_m2.has_value());
+  EXPECT_EQ((*a.inertia_ci95_kg_m2)[0].lo, 0.009);
+  EXPECT_EQ((*a.inertia_ci95_kg_m2)[1].hi, 0.0105);
+  EXPECT_EQ((*a.inertia_ci95_kg_m2)[2].lo, 0.017);
+  ASSERT_TRUE(a.thrust_coefficient_ci95_N_per_rad2_s2.has_value());
+  EXPECT_EQ(a.thrust_coefficient_ci95_N_per_rad2_s2->lo, 5.8e-6);
+  ASSERT_TRUE(a.torque_coefficient_ci95_Nm_per_rad2_s2.has_value());
+  EXPECT_EQ(a.torque_coefficient_ci95_Nm_per_rad2_s2->hi, 1.1e-7);
+  EXPECT_FALSE(a.motor.delay_ci95_s.has_value());
+
+  // Written with the interval comment, each right after the key it belongs to; read back the same.
+  const std::string yaml = AirframeYaml(file);
+  const int inertia_z = LineContaining(yaml, "  z: 0.018"), ci_x = LineContaining(yaml, "x: [0.009, 0.011]");
+  EXPECT_EQ(LineContaining(yaml, "inertia_ci95_kg_m2:"), inertia_z + 1) << yaml;
+  EXPECT_EQ(ci_x, inertia_z + 2) << yaml;
+  EXPECT_EQ(LineContaining(yaml,
+                           "thrust_coefficient_ci95_N_per_rad2_s2: [5.8e-06, 6.2e-06]  # identified 95 % "
+                           "interval [N/(rad/s)^2]"),
+            LineContaining(yaml, "thrust_coefficient_N_per_rad2_s2:") + 1)
+      << yaml;
+  EXPECT_EQ(LineContaining(yaml, "torque_coefficient_ci95_Nm_per_rad2_s2: [9e-08, 1.1e-07]"),
+            LineContaining(yaml, "torque_coefficient_Nm_per_rad2_s2:") + 1)
+      << yaml;
+  SaveAirframe(dir / "copy.yaml", file);
+  ExpectSame(file, ReadAirframeFile(dir / "copy.yaml"));
+  // Without intervals nothing is written.
+  EXPECT_EQ(AirframeYaml(ReadAirframeFile(WriteFile(dir / "plain.yaml", kValid))).find("ci95"), std::string::npos);
+
+  const std::string reversed = Replace(text, "[5.8e-6, 6.2e-6]", "[2, 1]");
+  EXPECT_EQ(LoadError(dir, reversed), At(dir, reversed, "thrust_coefficient_ci95") +
+                                          "thrust_coefficient_ci95_N_per_rad2_s2: expected an interval [lo, hi] "
+                                          "with 0 < lo <= hi, found [2, 1]");
+  const std::string zero = Replace(text, "[9e-8, 1.1e-7]", "[0, 1.1e-7]");
+  EXPECT_EQ(LoadError(dir, zero), At(dir, zero, "torque_coefficient_ci95") +
+                                      "torque_coefficient_ci95_Nm_per_rad2_s2: expected an interval [lo, hi] "
+                                      "with 0 < lo <= hi, found [0, 1.1e-07]");
+  const std::string no_y = Replace(text, "  y: [0.0095, 0.0105]\n", "");
+  const std::string no_y_error = LoadError(dir, no_y);
+  EXPECT_TRUE(StartsWith(no_y_error, At(dir, no_y, "inertia_ci95_kg_m2:") +
+                                         "inertia_ci95_kg_m2.y: expected a list of 2 numbers [kg m^2], found no "
+                                         "such key"))
+      << no_y_error;
+  const std::string one_number = Replace(text, "x: [0.009, 0.011]", "x: 0.009");
+  const std::string one_error = LoadError(dir, one_number);
+  EXPECT_TRUE(StartsWith(one_error, At(dir, one_number, "x: 0.009") + "inertia_ci95_kg_m2.x: expected a list of 2 "
+                                                                      "numbers [kg m^2], found"))
+      << one_error;
+
+  // Airframe::Validate checks intervals built in code the same way.
+  Airframe built = a;
+  (*built.inertia_ci95_kg_m2)[1] = Interval{0.0, 0.01};
+  try {
+    built.Validate();
+    ADD_FAILURE() << "Validate() accepted an inertia interval with lo = 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(StartsWith(e.what(), "inertia_ci95_kg_m2.y: expected an interval [lo, hi] with 0 < lo <= hi"))
+        << e.what();
+  }
+  built = a;
+  built.thrust_coefficient_ci95_N_per_rad2_s2 = Interval{6e-6, std::numeric_limits<double>::infinity()};
+  EXPECT_THROW(built.Validate(), std::invalid_argument);
 }
 
 TEST(AirframeFile, SaveRefusesToOverwrite) {

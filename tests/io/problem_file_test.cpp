@@ -313,6 +313,38 @@ TEST(ProblemFile, ValidationMessagesAreLocated) {
   ExpectContains(f, "run quadtune identify");
 }
 
+TEST(ProblemFile, AirframeIntervalsFlag) {
+  ScratchDir dir;
+  // The key parses (default false), with an airframe that carries an identified c_T interval.
+  const std::string airframe =
+      Replace(ReadFile(Config("airframes/paper_table1.yaml")), "\nthrust_coefficient_N_per_rad2_s2:",
+              "\nthrust_coefficient_ci95_N_per_rad2_s2: [3.0e-5, 3.2e-5]\n"
+              "thrust_coefficient_N_per_rad2_s2:");
+  const auto airframe_path = WriteFile(dir / "identified.yaml", airframe);
+  const std::string text =
+      Replace(DefaultText(), Config("airframes/paper_table1.yaml").string(), airframe_path.string());
+  EXPECT_FALSE(ReadProblemFile(WriteFile(dir / "p.yaml", text)).problem.spread.airframe_from_identified_intervals);
+  const std::string on =
+      Replace(text, "  seed: 1\nlimits:", "  seed: 1\n  airframe_from_identified_intervals: true\nlimits:");
+  const ProblemFile file = ReadProblemFile(WriteFile(dir / "p.yaml", on));
+  EXPECT_TRUE(file.problem.spread.airframe_from_identified_intervals);
+  EXPECT_FALSE(file.problem.spread.motor_from_identified_intervals);
+  ASSERT_TRUE(file.problem.airframe.thrust_coefficient_ci95_N_per_rad2_s2.has_value());
+  EXPECT_EQ(file.problem.airframe.thrust_coefficient_ci95_N_per_rad2_s2->hi, 3.2e-5);
+  const std::string off =
+      Replace(text, "  seed: 1\nlimits:", "  seed: 1\n  airframe_from_identified_intervals: false\nlimits:");
+  EXPECT_FALSE(ReadProblemFile(WriteFile(dir / "p.yaml", off)).problem.spread.airframe_from_identified_intervals);
+  auto f = Error(dir, Replace(on, "airframe_from_identified_intervals: true", "airframe_from_identified_intervals: 1"));
+  ExpectAt(f, "airframe_from_identified_intervals", "spread.airframe_from_identified_intervals");
+  ExpectContains(f, "expected true or false, found '1'");
+
+  // Problem::Validate's message (the bundled airframe has no body intervals) at the key's line.
+  f = Error(dir, Replace(DefaultText(),
+                         "  seed: 1\nlimits:", "  seed: 1\n  airframe_from_identified_intervals: true\nlimits:"));
+  ExpectAt(f, "airframe_from_identified_intervals", "spread.airframe_from_identified_intervals");
+  ExpectContains(f, "the airframe has no inertia/thrust/torque *_ci95 intervals (run quadtune identify --vehicle)");
+}
+
 TEST(ProblemFile, ScenarioErrors) {
   ScratchDir dir;
   auto f = Error(dir, Replace(DefaultText(), "duration_s: 19.0", "duration_s: 9"));
