@@ -136,6 +136,9 @@ std::vector<Airframe> SpreadAirframes(const Airframe& nominal, const Spread& spr
           a.inertia_kg_m2[i] =
               from_interval((*nominal.inertia_ci95_kg_m2)[static_cast<std::size_t>(i)], a.inertia_kg_m2[i]);
         }
+        // Drawn independently, J_z can leave the rigid body's range |J_x - J_y| <= J_z <= J_x + J_y.
+        Eigen::Vector3d& J = a.inertia_kg_m2;
+        J.z() = std::clamp(J.z(), std::abs(J.x() - J.y()), J.x() + J.y());
       }
       if (nominal.thrust_coefficient_ci95_N_per_rad2_s2) {
         a.thrust_coefficient_N_per_rad2_s2 =
