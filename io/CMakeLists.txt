@@ -7,7 +7,7 @@ add_subdirectory(logs)
 add_library(quadtune_io STATIC
   input_error.cpp number_text.cpp yaml_reader.cpp yaml_writing.cpp output_file.cpp json_writer.cpp config_paths.cpp
   sha256.cpp airframe_file.cpp gains_file.cpp problem_file.cpp trajectory_csv.cpp motor_log.cpp checkpoint.cpp
-  manifest.cpp log_airframe.cpp log_motors.cpp)
+  manifest.cpp log_airframe.cpp log_series.cpp log_motors.cpp log_vehicle.cpp)
 target_include_directories(quadtune_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadtune_io PUBLIC quadtune_logs quadtune_optimize quadtune_tuner quadtune_cost quadtune_core
                                   PRIVATE yaml-cpp)

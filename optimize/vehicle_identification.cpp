@@ -185,7 +185,7 @@ void CheckLog(const VehicleLog& log, bool need_specific_force, double& dt) {
   dt = sorted[sorted.size() / 2];
   if (!(dt > 0.0)) throw std::invalid_argument("vehicle log: the median sample interval is not positive");
   for (std::size_t k = 0; k < steps.size(); ++k) {
-    if (std::fabs(steps[k] - dt) > 0.1 * dt) {
+    if (std::fabs(steps[k] - dt) > kVehicleLogIntervalTolerance * dt) {
       throw std::invalid_argument(Format("vehicle log: not uniformly sampled: interval %.6g s at t = %.6g s, median %.6g s",
                                          steps[k], log.time_s[k], dt));
     }

@@ -49,8 +49,12 @@
 
 namespace quadtune {
 
+/// How uniform a VehicleLog's sampling must be: every interval within this share of the median interval.
+inline constexpr double kVehicleLogIntervalTolerance = 0.1;
+
 /// A flight log in SI units. All vectors have one entry per sample (specific_force_B_m_s2 may be empty:
-/// no thrust axis). Uniform sampling is required (jitter up to 10 % of the median interval).
+/// no thrust axis). Uniform sampling is required (jitter up to kVehicleLogIntervalTolerance, 10 %, of the
+/// median interval).
 struct VehicleLog {
   std::vector<double> time_s;
   std::vector<Eigen::Vector3d> gyro_B_rad_s;           ///< body rates as logged (after the on-board PT1)

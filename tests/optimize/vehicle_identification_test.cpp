@@ -21,10 +21,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,6 +33,7 @@
 #include "core/airframe.hpp"
 #include "core/plant.hpp"
 #include "core/random.hpp"
+#include "io/log_vehicle.hpp"
 #include "tests/test_data.hpp"
 
 namespace quadtune {
@@ -479,32 +478,11 @@ TEST(VehicleIdentification, RefusesBadOptionsAndLogs) {
 const char* kLog258 = "data/flight-logs/LOG00258_flight.csv";
 const char* kLog262 = "data/flight-logs/LOG00262_flight.csv";
 
-// A tiny reader of the shared CSV: columns by header name.
+// The shared CSV through the one reader of flight logs (io/log_vehicle.hpp).
 VehicleLog ReadFlightLog(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, std::size_t> column;
-  {
-    std::stringstream header(line);
-    std::string name;
-    for (std::size_t i = 0; std::getline(header, name, ','); ++i) column[name] = i;
-  }
-  auto at = [&](const std::vector<double>& row, const std::string& name) { return row.at(column.at(name)); };
-  VehicleLog log;
-  log.gyro_lowpass_cutoff_hz = 100.0;  // PROVENANCE.md: gyro low-pass 1 = PT1 at 100 Hz, the logged gyro after it
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream cells(line);
-    std::string cell;
-    while (std::getline(cells, cell, ',')) row.push_back(std::stod(cell));
-    log.time_s.push_back(at(row, "time_s"));
-    log.gyro_B_rad_s.emplace_back(at(row, "gyro_x_rad_s"), at(row, "gyro_y_rad_s"), at(row, "gyro_z_rad_s"));
-    log.specific_force_B_m_s2.emplace_back(at(row, "acc_x_m_s2"), at(row, "acc_y_m_s2"), at(row, "acc_z_m_s2"));
-    log.rotor_speed_rad_s.emplace_back(at(row, "omega0_rad_s"), at(row, "omega1_rad_s"), at(row, "omega2_rad_s"),
-                                       at(row, "omega3_rad_s"));
-  }
-  return log;
+  VehicleLogRequest request;
+  request.gyro_lowpass_cutoff_hz = 100.0;  // PROVENANCE.md: gyro low-pass 1 = PT1 at 100 Hz, the logged gyro after it
+  return ReadVehicleLog(path, request).log;
 }
 
 // The throw: released at ~1.04 s (the hand's last push), free fall with every motor pulsed in turn from
