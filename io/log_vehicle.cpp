@@ -27,7 +27,7 @@ constexpr double kStandardGravity = 9.80665;
 constexpr std::size_t kAxisCheckSamples = 100;
 /// A gap in a resampled signal longer than this many timeline intervals is noted.
 constexpr double kNotedGapIntervals = 3.0;
-const char* const kCutoffOption = "--gyro-cutoff";
+const char* const kCutoffOption = "--gyro-lowpass-hz";
 
 std::string Short(double value) {
   char text[32];

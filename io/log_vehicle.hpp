@@ -37,7 +37,7 @@ struct VehicleLogRequest {
   int motor_poles = 0;
   /// The PT1 cut-off of the logged gyro [Hz], 0 = none. < 0: from the log where it says (Betaflight header
   /// gyro_lowpass_hz / gyro_lpf1_static_hz, PX4 IMU_GYRO_CUTOFF, ArduPilot INS_GYRO_FILTER), else 0 with
-  /// a note naming the option (--gyro-cutoff).
+  /// a note naming the option (--gyro-lowpass-hz).
   double gyro_lowpass_cutoff_hz = -1.0;
 };
 

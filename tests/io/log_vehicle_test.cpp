@@ -91,7 +91,7 @@ TEST(LogVehicle, TheSharedCsvGivesEverySampleAsLoggedInSiUnits) {
   }
   // The filter is only in PROVENANCE.md: 0 and a note naming the option; the axes are FLU already.
   EXPECT_EQ(log.gyro_lowpass_cutoff_hz, 0.0);
-  EXPECT_TRUE(HasNote(read, "--gyro-cutoff")) << Notes(read);
+  EXPECT_TRUE(HasNote(read, "--gyro-lowpass-hz")) << Notes(read);
   EXPECT_FALSE(HasNote(read, "FRD")) << Notes(read);
   EXPECT_EQ(read.source.find('\n'), std::string::npos);
   EXPECT_NE(read.source.find("blackbox-csv"), std::string::npos) << read.source;
@@ -108,7 +108,7 @@ TEST(LogVehicle, TheSharedCsvIdentifiesOverTheThrow) {
   request.gyro_lowpass_cutoff_hz = 100.0;  // PROVENANCE.md: PT1 at 100 Hz
   const VehicleLogRead read = ReadVehicleLog(path, request);
   EXPECT_EQ(read.log.gyro_lowpass_cutoff_hz, 100.0);
-  EXPECT_FALSE(HasNote(read, "--gyro-cutoff")) << Notes(read);
+  EXPECT_FALSE(HasNote(read, "--gyro-lowpass-hz")) << Notes(read);
   VehicleIdentificationOptions options;
   options.start_s = 1.1;
   options.end_s = 1.95;
