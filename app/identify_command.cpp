@@ -1,5 +1,6 @@
 #include "app/identify_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -248,15 +249,6 @@ void Plot(const MotorIdentificationSummary& s, std::vector<std::unique_ptr<Outpu
 
 // ---- JSON ----
 
-void JsonEstimate(JsonWriter& j, const char* key, const Estimate& e) {
-  j.Key(key).BeginObject().Field("value", e.value);
-  if (e.has_interval) {
-    j.Field("standard_error", e.standard_error).Key("ci95").BeginArray().Number(e.lower_95).Number(e.upper_95).EndArray();
-  } else {
-    j.Key("standard_error").Null().Key("ci95").Null();
-  }
-  j.EndObject();
-}
 
 void JsonFit(JsonWriter& j, const MotorFit& f, double units_per_throttle) {
   if (!f.fitted) {
@@ -414,6 +406,16 @@ std::string StepsSummary(const std::vector<MotorStep>& steps) {
 
 }  // namespace
 
+void JsonEstimate(JsonWriter& j, const char* key, const Estimate& e) {
+  j.Key(key).BeginObject().Field("value", e.value);
+  if (e.has_interval) {
+    j.Field("standard_error", e.standard_error).Key("ci95").BeginArray().Number(e.lower_95).Number(e.upper_95).EndArray();
+  } else {
+    j.Key("standard_error").Null().Key("ci95").Null();
+  }
+  j.EndObject();
+}
+
 std::string IdentifyHelp() {
   std::ostringstream h;
   h << "quadtune identify: fit the motor/ESC model of the simulator to logged command steps:\n"
@@ -469,6 +471,7 @@ std::string IdentifyHelp() {
 }
 
 int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (std::find(args.begin(), args.end(), "--vehicle") != args.end()) return RunIdentifyVehicle(args, out, err);
   const std::optional<po::variables_map> parsed = ParseCommandLine(args, Options(), IdentifyHelp(), out);
   if (!parsed) return kExitOk;  // --help
   const po::variables_map& vm = *parsed;

@@ -5,7 +5,8 @@
 find_package(Ceres 2.1 REQUIRED)
 
 # motor_identification.cpp is the only translation unit that includes Ceres (slow to compile).
-add_library(quadtune_optimize STATIC motor_steps.cpp motor_identification.cpp motor_identification_report.cpp vehicle_identification.cpp)
+add_library(quadtune_optimize STATIC motor_steps.cpp motor_identification.cpp motor_identification_report.cpp vehicle_identification.cpp
+                                     vehicle_airframe.cpp)
 target_include_directories(quadtune_optimize PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadtune_optimize PUBLIC quadtune_core PRIVATE Ceres::ceres)
 quadtune_warnings(quadtune_optimize)

@@ -35,6 +35,7 @@
 #include "core/airframe.hpp"
 #include "core/plant.hpp"
 #include "core/random.hpp"
+#include "optimize/vehicle_airframe.hpp"
 #include "tests/test_data.hpp"
 
 namespace quadtune {
@@ -471,6 +472,65 @@ TEST(VehicleIdentification, RefusesBadOptionsAndLogs) {
   r.start_s = 1.9;
   r.end_s = 1.92;
   EXPECT_THROW(ReplayFit(VehicleModel{}, t.log, r), std::invalid_argument);
+}
+
+// The airframe made from the identified vehicle: with the true mass and rotor offsets its inertias, c_T and c_Q
+// are the truth's within their intervals, and in any form (normalised too) it has exactly the identified
+// effectiveness and specific thrust (docs/model.md §1.4–§1.5 applied to the airframe written).
+TEST(VehicleAirframe, TheThrowsAirframeIsTheTruthsWithinItsIntervalsAndKeepsTheEffectiveness) {
+  const SyntheticThrow t = FlyThrow({});
+  VehicleIdentificationOptions o = ThrowWindow();
+  o.shared_thrust = true;
+  const VehicleIdentificationSummary s = IdentifyVehicle(t.log, o);
+  ASSERT_TRUE(s.usable()) << s.FullReport();
+  const Airframe& truth = t.airframe;
+  VehicleAirframeOptions given;
+  given.mass_kg = truth.mass_kg;
+  given.rotor_offset_m = Eigen::Vector2d(0.061, 0.092);
+  const VehicleAirframe a = AirframeFromVehicle(s, given);
+  const Airframe& f = a.airframe;
+  ASSERT_TRUE(f.inertia_ci95_kg_m2 && f.thrust_coefficient_ci95_N_per_rad2_s2 && f.torque_coefficient_ci95_Nm_per_rad2_s2);
+  auto inside = [](const Interval& ci, double value) { return ci.lo <= value && value <= ci.hi; };
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_TRUE(inside((*f.inertia_ci95_kg_m2)[k], truth.inertia_kg_m2[static_cast<Eigen::Index>(k)]))
+        << "J[" << k << "] " << f.inertia_kg_m2[static_cast<Eigen::Index>(k)] << " [" << (*f.inertia_ci95_kg_m2)[k].lo
+        << ", " << (*f.inertia_ci95_kg_m2)[k].hi << "], truth " << truth.inertia_kg_m2[static_cast<Eigen::Index>(k)];
+  }
+  EXPECT_TRUE(inside(*f.thrust_coefficient_ci95_N_per_rad2_s2, truth.thrust_coefficient_N_per_rad2_s2));
+  EXPECT_TRUE(inside(*f.torque_coefficient_ci95_Nm_per_rad2_s2, truth.torque_coefficient_Nm_per_rad2_s2));
+  EXPECT_NEAR(f.rotor_inertia_kg_m2, truth.rotor_inertia_kg_m2, 0.3 * truth.rotor_inertia_kg_m2);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(f.rotors[i].spin_direction, truth.rotors[i].spin_direction);
+    EXPECT_NEAR(f.rotors[i].position_B_m.x(), truth.rotors[i].position_B_m.x(), 0.1 * 0.061);
+    EXPECT_NEAR(f.rotors[i].position_B_m.y(), truth.rotors[i].position_B_m.y(), 0.1 * 0.092);
+  }
+  EXPECT_EQ(a.rotor_names, (std::array<std::string, 4>{"rear-right", "front-right", "rear-left", "front-left"}));
+
+  const VehicleAirframe normalised = AirframeFromVehicle(s, {});
+  EXPECT_TRUE(normalised.normalised);
+  EXPECT_EQ(normalised.airframe.mass_kg, 1.0);
+  for (const VehicleAirframe* x : {&a, &normalised}) {
+    const Truth back = TruthOf(x->airframe);
+    for (int axis = 0; axis < 2; ++axis) {
+      for (int i = 0; i < 4; ++i) {
+        const double identified = s.effectiveness[static_cast<std::size_t>(axis)][static_cast<std::size_t>(i)].estimate.value;
+        EXPECT_NEAR(back.g1(axis, i), identified, 1e-12 * std::abs(identified));
+      }
+    }
+    EXPECT_NEAR(back.thrust[0], s.specific_thrust[0].estimate.value, 1e-12 * s.specific_thrust[0].estimate.value);
+    x->airframe.Validate();
+  }
+  // A rotor the log does not determine: no airframe, and the message says which parameter and why.
+  VehicleIdentificationSummary missing = s;
+  missing.effectiveness[0][2].determined = false;
+  missing.effectiveness[0][2].why_not = "rotor not excited";
+  try {
+    AirframeFromVehicle(missing, given);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(missing.effectiveness[0][2].name), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rotor not excited"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------------------

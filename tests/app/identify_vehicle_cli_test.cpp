@@ -1,0 +1,126 @@
+// `quadtune identify --vehicle` through RunCli on the shared throws of one 5-inch quad: an airframe file the
+// loader accepts with the identified intervals and every assumption named, the replay on both logs, --json,
+// the normalised form without a mass, and the usage and input errors.
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "app/cli.hpp"
+#include "io/airframe_file.hpp"
+#include "tests/app/app_test_util.hpp"
+#include "tests/test_data.hpp"
+
+namespace quadtune::app {
+namespace {
+
+using test::Cli;
+using test::ReadFile;
+using test::ScratchDir;
+
+const char* kLog258 = "data/flight-logs/LOG00258_flight.csv";
+const char* kLog262 = "data/flight-logs/LOG00262_flight.csv";
+
+bool HaveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+std::vector<std::string> ThrowArgs() {
+  return {"identify", "--vehicle", "--log", quadtune::test::SharedPath(kLog258).string(), "--gyro-lowpass-hz", "100",
+          "--start", "1.1", "--end", "1.95", "--motor-end", "2.1"};
+}
+
+TEST(IdentifyVehicleCli, HelpTeachesWhatTheLogGivesAndTheExample) {
+  const auto run = Cli({"identify", "--vehicle", "--help"});
+  EXPECT_EQ(run.code, kExitOk);
+  for (const char* option : {"--log", "--check", "--mass", "--arm-length", "--start", "--end", "--motor-start",
+                             "--replay-start", "--horizon", "--gyro-lowpass-hz", "--poles", "--per-rotor-thrust", "--out",
+                             "--json", "--force", "--no-plots"}) {
+    EXPECT_NE(run.out.find(option), std::string::npos) << option;
+  }
+  EXPECT_NE(run.out.find("normalised"), std::string::npos);
+  EXPECT_NE(run.out.find("airframe_from_identified_intervals"), std::string::npos);
+  EXPECT_NE(run.out.find("quadtune identify --vehicle --log ../shared/data/flight-logs/LOG00258_flight.csv"),
+            std::string::npos);
+}
+
+TEST(IdentifyVehicleCli, TheThrowGivesAnAirframeWithIntervalsAndTheReplayOfBothLogs) {
+  QUADTUNE_REQUIRE_SHARED_FILE(quadtune::test::SharedPath(kLog258));
+  QUADTUNE_REQUIRE_SHARED_FILE(quadtune::test::SharedPath(kLog262));
+  ScratchDir dir;
+  std::vector<std::string> args = ThrowArgs();
+  args.insert(args.end(), {"--check", quadtune::test::SharedPath(kLog262).string(), "--mass", "0.42", "--arm-length",
+                           "0.11", "--out", (dir / "id").string(), "--json"});
+  if (!HaveGnuplot()) args.push_back("--no-plots");
+  const auto run = Cli(args);
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+
+  const AirframeFile file = ReadAirframeFile(dir / "id" / "airframe.yaml");
+  const Airframe& a = file.airframe;
+  EXPECT_EQ(a.mass_kg, 0.42);
+  ASSERT_TRUE(a.inertia_ci95_kg_m2 && a.thrust_coefficient_ci95_N_per_rad2_s2 && a.torque_coefficient_ci95_Nm_per_rad2_s2);
+  ASSERT_TRUE(a.motor.time_constant_ci95_s && a.motor.delay_ci95_s);
+  // The motor lag of the flight log's motor pulses, as the motor-only fit of the same pulses gives (24-28 ms
+  // for the extract, docs/logs.md), and a racing quad's inertia: ~1e-3 kg m^2 at 0.42 kg and 0.11 m arms.
+  EXPECT_GT(a.motor.time_constant_s, 0.015);
+  EXPECT_LT(a.motor.time_constant_s, 0.035);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(a.inertia_kg_m2[k], 2e-4) << k;
+    EXPECT_LT(a.inertia_kg_m2[k], 5e-3) << k;
+  }
+  // QUAD-X in Betaflight's order, positions from the identified effectiveness.
+  EXPECT_EQ(file.rotor_names, (std::array<std::string, 4>{"rear-right", "front-right", "rear-left", "front-left"}));
+  bool mass_given = false;
+  for (const auto& [key, how] : file.sources) mass_given |= key == "mass_kg" && how.find("given") != std::string::npos;
+  EXPECT_TRUE(mass_given);
+
+  const std::string report = ReadFile(dir / "id" / "report.txt");
+  EXPECT_NE(report.find("LOG00258_flight.csv, rotor speeds as logged"), std::string::npos) << report;
+  EXPECT_NE(report.find("LOG00262_flight.csv, rotor speeds as logged"), std::string::npos) << report;
+  EXPECT_NE(report.find("rotor speeds from commands via motors"), std::string::npos) << report;
+  EXPECT_EQ(ReadFile(dir / "id" / "replay.csv").rfind("replay,time_s,axis,logged_rad_s,predicted_rad_s\n", 0), 0u);
+  if (HaveGnuplot()) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "id" / "replay_fit.png"));
+    EXPECT_TRUE(std::filesystem::exists(dir / "id" / "replay_check.png"));
+  }
+  // --json: one object on stdout, with the replays and what was written.
+  EXPECT_EQ(run.out.rfind("{\"command\":\"identify --vehicle\"", 0), 0u) << run.out.substr(0, 200);
+  EXPECT_NE(run.out.find("\"replays\":[{"), std::string::npos);
+  EXPECT_NE(run.out.find("airframe.yaml"), std::string::npos);
+  EXPECT_EQ(test::CountLines(run.out), 1);
+
+  // Outputs are never replaced without --force: the second run fails before any work and leaves them.
+  const std::string before = ReadFile(dir / "id" / "airframe.yaml");
+  const auto again = Cli(args);
+  EXPECT_EQ(again.code, kExitBadInput);
+  EXPECT_NE(again.err.find("airframe.yaml"), std::string::npos) << again.err;
+  EXPECT_EQ(ReadFile(dir / "id" / "airframe.yaml"), before);
+}
+
+TEST(IdentifyVehicleCli, WithoutAMassTheAirframeIsNormalisedAndSaysSo) {
+  QUADTUNE_REQUIRE_SHARED_FILE(quadtune::test::SharedPath(kLog258));
+  ScratchDir dir;
+  std::vector<std::string> args = ThrowArgs();
+  args.insert(args.end(), {"--out", (dir / "n").string(), "--no-plots"});
+  const auto run = Cli(args);
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  const AirframeFile file = ReadAirframeFile(dir / "n" / "airframe.yaml");
+  EXPECT_EQ(file.airframe.mass_kg, 1.0);
+  EXPECT_NE(file.description.find("NORMALISED"), std::string::npos) << file.description;
+  int assumed = 0;
+  for (const auto& [key, how] : file.sources) assumed += how.find("ASSUMED") != std::string::npos;
+  EXPECT_GE(assumed, 2);  // the mass and the arm length
+}
+
+TEST(IdentifyVehicleCli, UsageAndInputErrorsAreOneLineWithTheirExitCode) {
+  ScratchDir dir;
+  EXPECT_EQ(Cli({"identify", "--vehicle"}).code, kExitUsage);
+  const auto mass = Cli({"identify", "--vehicle", "--log", "x.csv", "--mass", "-1"});
+  EXPECT_EQ(mass.code, kExitUsage);
+  EXPECT_NE(mass.err.find("--mass: expected a positive number"), std::string::npos) << mass.err;
+  EXPECT_EQ(Cli({"identify", "--vehicle", "--log", "x.csv", "--horizon", "0"}).code, kExitUsage);
+  const auto absent = Cli({"identify", "--vehicle", "--log", (dir / "absent.csv").string()});
+  EXPECT_EQ(absent.code, kExitBadInput);
+  EXPECT_NE(absent.err.find("absent.csv"), std::string::npos) << absent.err;
+  EXPECT_EQ(test::CountLines(absent.err), 1) << absent.err;
+}
+
+}  // namespace
+}  // namespace quadtune::app
