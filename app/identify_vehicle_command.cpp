@@ -190,15 +190,19 @@ std::string ReplayCsv(const std::vector<Replay>& replays) {
 
 void PlotReplay(const Replay& replay, OutputFile& file) {
   PlotFigure figure;
-  figure.title = "replay: " + replay.label + Format(" (horizon restarts from the log)");
+  figure.title = "replay: " + replay.label + " (each horizon restarts from the logged rates)";
   const char* axes[3] = {"roll rate p [rad/s]", "pitch rate q [rad/s]", "yaw rate r [rad/s]"};
   const ReplaySummary& s = replay.summary;
   for (int a = 0; a < 3; ++a) {
     PlotPanel panel;
     panel.x_label = "log time t [s]";
     panel.y_label = axes[a];
-    PlotCurve logged{.label = "logged gyro", .colour = "#000000", .width = 1.0};
-    PlotCurve predicted{.label = Format("model (fit %.1f %%)", s.fit_percent[static_cast<std::size_t>(a)]), .colour = "#d62728"};
+    PlotCurve logged, predicted;
+    logged.label = "logged gyro";
+    logged.colour = "#000000";
+    logged.width = 1.0;
+    predicted.label = Format("model (fit %.1f %%)", s.fit_percent[static_cast<std::size_t>(a)]);
+    predicted.colour = "#d62728";
     for (std::size_t k = 0; k < s.time_s.size(); ++k) {
       logged.x.push_back(s.time_s[k]);
       logged.y.push_back(s.logged_rad_s[k][a]);
