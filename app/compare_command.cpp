@@ -73,24 +73,6 @@ po::options_description Options() {
   return d;
 }
 
-void CheckOutDir(const std::filesystem::path& dir, bool force) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(dir, ec);
-  if (std::filesystem::exists(status) && !std::filesystem::is_directory(status)) {
-    throw MakeInputError(dir, 0, "", "a folder for the outputs (--out)", "a file");
-  }
-  if (!std::filesystem::exists(status) || force) return;
-  int entries = 0;
-  for (auto it = std::filesystem::directory_iterator(dir, ec); !ec && it != std::filesystem::directory_iterator();
-       it.increment(ec)) {
-    ++entries;
-  }
-  if (entries > 0) {
-    throw MakeInputError(dir, 0, "", "an empty or new folder for the outputs (--out)",
-                         "one with " + std::to_string(entries) + " entries (pass --force to write into it)");
-  }
-}
-
 // Text goes to the terminal (or stderr with --json) as it is produced, and into report.txt.
 class Text {
  public:
@@ -300,7 +282,11 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
       vm.count("problem") ? ResolveProblemPath(vm["problem"].as<std::string>()) : DefaultProblemPath();
   const ProblemFile file = ReadProblemFile(problem_path);
   const Settings s = ReadSettings(vm, file);
-  CheckOutDir(s.out_dir, s.force);
+  if (s.force) {
+    RequireOutputFolder(s.out_dir);
+  } else {
+    RequireEmptyOutputFolder(s.out_dir);
+  }
   const Problem& problem = file.problem;
   const Airframe& airframe = problem.airframe;
   const std::vector<ControllerEntry> bundled_controllers = LoadControllers(file);

@@ -1,5 +1,6 @@
 #include "app/identify_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -12,6 +13,7 @@
 
 #include "app/command_line.hpp"
 #include "app/cli.hpp"
+#include "core/format.hpp"
 #include "io/input_error.hpp"
 #include "io/json_writer.hpp"
 #include "io/motor_log.hpp"
@@ -24,12 +26,6 @@ namespace po = boost::program_options;
 
 namespace quadtune::app {
 namespace {
-
-std::string Format(const char* format, auto... values) {
-  char text[512];
-  std::snprintf(text, sizeof text, format, values...);
-  return text;
-}
 
 po::options_description Options() {
   po::options_description d("Options", 110, 60);
@@ -248,15 +244,6 @@ void Plot(const MotorIdentificationSummary& s, std::vector<std::unique_ptr<Outpu
 
 // ---- JSON ----
 
-void JsonEstimate(JsonWriter& j, const char* key, const Estimate& e) {
-  j.Key(key).BeginObject().Field("value", e.value);
-  if (e.has_interval) {
-    j.Field("standard_error", e.standard_error).Key("ci95").BeginArray().Number(e.lower_95).Number(e.upper_95).EndArray();
-  } else {
-    j.Key("standard_error").Null().Key("ci95").Null();
-  }
-  j.EndObject();
-}
 
 void JsonFit(JsonWriter& j, const MotorFit& f, double units_per_throttle) {
   if (!f.fitted) {
@@ -414,6 +401,16 @@ std::string StepsSummary(const std::vector<MotorStep>& steps) {
 
 }  // namespace
 
+void JsonEstimate(JsonWriter& j, const char* key, const Estimate& e) {
+  j.Key(key).BeginObject().Field("value", e.value);
+  if (e.has_interval) {
+    j.Field("standard_error", e.standard_error).Key("ci95").BeginArray().Number(e.lower_95).Number(e.upper_95).EndArray();
+  } else {
+    j.Key("standard_error").Null().Key("ci95").Null();
+  }
+  j.EndObject();
+}
+
 std::string IdentifyHelp() {
   std::ostringstream h;
   h << "quadtune identify: fit the motor/ESC model of the simulator to logged command steps:\n"
@@ -469,6 +466,7 @@ std::string IdentifyHelp() {
 }
 
 int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (std::find(args.begin(), args.end(), "--vehicle") != args.end()) return RunIdentifyVehicle(args, out, err);
   const std::optional<po::variables_map> parsed = ParseCommandLine(args, Options(), IdentifyHelp(), out);
   if (!parsed) return kExitOk;  // --help
   const po::variables_map& vm = *parsed;
@@ -514,10 +512,7 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
   std::unique_ptr<OutputFile> yaml, report, csv;
   if (vm.count("out")) {
     folder = vm["out"].as<std::string>();
-    std::error_code ec;
-    if (std::filesystem::exists(*folder, ec) && !std::filesystem::is_directory(*folder, ec)) {
-      throw MakeInputError(*folder, 0, "--out", "a folder for the outputs", "an existing file");
-    }
+    RequireOutputFolder(*folder);
     yaml = std::make_unique<OutputFile>(*folder / "motor.yaml", force);
     report = std::make_unique<OutputFile>(*folder / "report.txt", force);
     csv = std::make_unique<OutputFile>(*folder / "fit.csv", force);

@@ -181,11 +181,8 @@ Overrides ApplyOverrides(const po::variables_map& vm, TunerOptions& o) {
 // ---- the output folder ----
 
 void CheckOutDir(const std::filesystem::path& dir, bool force, bool resume) {
+  RequireOutputFolder(dir);
   std::error_code ec;
-  const auto status = std::filesystem::status(dir, ec);
-  if (std::filesystem::exists(status) && !std::filesystem::is_directory(status)) {
-    throw MakeInputError(dir, 0, "", "a folder for the outputs (--out)", "a file");
-  }
   if (resume) {
     if (!std::filesystem::exists(dir / "checkpoint.csv", ec)) {
       throw MakeInputError(dir / "checkpoint.csv", 0, "", "the checkpoint of a stopped run (--resume continues the run in --out)",
@@ -193,7 +190,7 @@ void CheckOutDir(const std::filesystem::path& dir, bool force, bool resume) {
     }
     return;
   }
-  if (!std::filesystem::exists(status) || force) return;
+  if (!std::filesystem::exists(dir, ec) || force) return;
   int entries = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     (void)entry;

@@ -117,4 +117,26 @@ void OutputFile::Commit() {
   committed_ = true;
 }
 
+void RequireOutputFolder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(dir, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_directory(status)) {
+    throw MakeInputError(dir, 0, "", "a folder for the outputs (--out)", "a file");
+  }
+}
+
+void RequireEmptyOutputFolder(const std::filesystem::path& dir) {
+  RequireOutputFolder(dir);
+  std::error_code ec;
+  int entries = 0;
+  for (auto it = std::filesystem::directory_iterator(dir, ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
+    ++entries;
+  }
+  if (entries > 0) {
+    throw MakeInputError(dir, 0, "", "an empty or new folder for the outputs (--out)",
+                         "one with " + std::to_string(entries) + " entries (pass --force to write into it)");
+  }
+}
+
 }  // namespace quadtune

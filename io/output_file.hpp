@@ -41,4 +41,9 @@ class OutputFile {
 /// The InputError for an existing output without --force (shared with the plot writer).
 [[noreturn]] void ThrowExists(const std::filesystem::path& target);
 
+/// An --out folder: throws InputError when `dir` exists and is not a folder.
+void RequireOutputFolder(const std::filesystem::path& dir);
+/// ... and, for commands that fill a whole folder, when it has entries (the caller skips this with --force).
+void RequireEmptyOutputFolder(const std::filesystem::path& dir);
+
 }  // namespace quadtune

@@ -5,16 +5,11 @@
 #include <cstdio>
 #include <string>
 
+#include "core/format.hpp"
 #include "optimize/motor_identification.hpp"
 
 namespace quadtune {
 namespace {
-
-std::string Format(const char* format, auto... values) {
-  char text[256];
-  std::snprintf(text, sizeof text, format, values...);
-  return text;
-}
 
 // "39.2 ms [38.1, 40.3]" for a time; "-" when not fitted.
 std::string Millis(const Estimate& e) {

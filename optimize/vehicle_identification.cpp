@@ -43,6 +43,8 @@
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
 
+#include "core/format.hpp"
+
 namespace quadtune {
 namespace {
 
@@ -51,12 +53,6 @@ using Series = std::vector<double>;
 constexpr double kPi = 3.14159265358979323846;
 
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
-
-std::string Format(const char* format, auto... values) {
-  char text[512];
-  std::snprintf(text, sizeof text, format, values...);
-  return text;
-}
 
 double MedianAbs(std::vector<double> v) {
   if (v.empty()) return 0.0;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/format.hpp"
 #include "report/compare_tables.hpp"
 #include "study/paper_numbers.hpp"
 #include "io/number_text.hpp"
@@ -12,12 +13,6 @@ namespace quadtune {
 namespace {
 
 const char* kAxes[] = {"x", "y", "z"};
-
-std::string Format(const char* format, double value) {
-  char buffer[96];
-  std::snprintf(buffer, sizeof buffer, format, value);
-  return buffer;
-}
 
 void Vector3(JsonWriter& j, const char* key, const double (&v)[3]) {
   j.Key(key).BeginArray().Number(v[0]).Number(v[1]).Number(v[2]).EndArray();

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "core/format.hpp"
 #include "io/number_text.hpp"
 #include "study/paper_numbers.hpp"
 
@@ -23,12 +24,6 @@ struct RowSpec {
   Better better = Better::kLower;
   std::function<TableCell(const ControllerResults&, const std::vector<ControllerResults>&)> sim;
 };
-
-std::string Format(const char* format, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, value);
-  return buffer;
-}
 
 TableCell Number(double value) { return TableCell{.value = value}; }
 TableCell Text(std::string text) { return TableCell{.text = std::move(text)}; }
