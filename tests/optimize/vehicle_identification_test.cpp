@@ -17,7 +17,6 @@
 #include "optimize/vehicle_identification.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -420,7 +419,8 @@ TEST(VehicleIdentification, ReplayOfTheIdentifiedModelFollowsTheSyntheticRates) 
   std::printf("[ replay ] synthetic, fitted on the throw, replayed 1.1-3.9 s: %s\n", own.BriefReport().c_str());
 }
 
-TEST(VehicleIdentification, AnEightSecondLogTakesUnderASecond) {
+// Eight seconds with the closed loop after the throw (its speed: bench BM_IdentifyVehicle_Log00258).
+TEST(VehicleIdentification, TheClosedLoopAfterTheThrowDoesNotBiasTheEffectiveness) {
   ThrowOptions o;
   o.duration_s = 8.0;
   o.closed_loop = true;
@@ -428,20 +428,17 @@ TEST(VehicleIdentification, AnEightSecondLogTakesUnderASecond) {
   ASSERT_GE(t.log.time_s.size(), 4000u);
   VehicleIdentificationOptions all;
   all.start_s = 1.1;
-  const auto started = std::chrono::steady_clock::now();
   const VehicleIdentificationSummary s = IdentifyVehicle(t.log, all);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ASSERT_TRUE(s.usable());
-  EXPECT_LT(seconds, 1.0);
-  // The closed loop after the throw (commands from the rates) does not bias the measured-speed regression.
+  // The commands come from the rates, but the regression is on the measured speeds: no bias.
   const Truth truth = TruthOf(t.airframe);
   int inside = 0;
   for (int a = 0; a < 3; ++a) {
     for (int i = 0; i < 4; ++i) inside += Inside(s.effectiveness[a][i], truth.g1(a, i));
   }
   EXPECT_GE(inside, 10);
-  std::printf("[ speed ] %zu samples (%.1f s at 504 Hz) identified in %.0f ms (%d Ceres iterations); %d of 12 G1 inside\n",
-              t.log.time_s.size(), t.log.time_s.back(), 1e3 * seconds, s.iterations, inside);
+  std::printf("[ closed loop ] %zu samples (%.1f s at 504 Hz), %d Ceres iterations; %d of 12 G1 inside\n",
+              t.log.time_s.size(), t.log.time_s.back(), s.iterations, inside);
 }
 
 TEST(VehicleIdentification, RefusesBadOptionsAndLogs) {
