@@ -7,6 +7,7 @@
 
 #include "app/cli.hpp"
 #include "io/airframe_file.hpp"
+#include "io/config_paths.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/test_data.hpp"
 
@@ -16,6 +17,7 @@ namespace {
 using test::Cli;
 using test::ReadFile;
 using test::ScratchDir;
+using test::WriteFile;
 
 const char* kLog258 = "data/flight-logs/LOG00258_flight.csv";
 const char* kLog262 = "data/flight-logs/LOG00262_flight.csv";
@@ -114,6 +116,45 @@ TEST(IdentifyVehicleCli, WithoutAMassTheAirframeIsNormalisedAndSaysSo) {
   int assumed = 0;
   for (const auto& [key, how] : file.sources) assumed += how.find("ASSUMED") != std::string::npos;
   EXPECT_GE(assumed, 2);  // the mass and the arm length
+}
+
+// The README's way from a log to firmware: identify LOG00258 -> tune on its airframe with the spread drawn from
+// its intervals -> export for PX4 without --clamp -> the tuned gains flown on the model identified from LOG00262.
+// (A small budget: this checks that the tools work together, not the tuning.)
+TEST(IdentifyVehicleCli, FromTheLogToAPx4ParameterFileAndTheOtherThrowsModel) {
+  QUADTUNE_REQUIRE_SHARED_FILE(quadtune::test::SharedPath(kLog258));
+  QUADTUNE_REQUIRE_SHARED_FILE(quadtune::test::SharedPath(kLog262));
+  ScratchDir dir;
+  for (const char* log : {"258", "262"}) {
+    std::vector<std::string> args = {"identify", "--vehicle", "--log",
+                                     quadtune::test::SharedPath(std::string("data/flight-logs/LOG00") + log + "_flight.csv").string(),
+                                     "--gyro-lowpass-hz", "100", "--start", "1.1", "--end", "1.95", "--motor-end", "2.1",
+                                     "--thrust-end", "8.25", "--mass", "0.6", "--arm-length", "0.11", "--name",
+                                     std::string("quad_") + log, "--out", (dir / (std::string("id-") + log)).string(), "--no-plots"};
+    ASSERT_EQ(Cli(args).code, kExitOk) << log;
+  }
+  const std::string gains = (BundledConfigDir() / "gains" / "cascade_px4_x500.yaml").string();
+  WriteFile(dir / "id-258" / "tune.yaml",
+            "name: quad_258\nairframe: airframe.yaml\ngains: " + gains +
+                "\ntune: [attitude_p.roll, rate_pid.roll.kp, rate_pid.roll.kd]\n"
+                "tie: {attitude_p.pitch: attitude_p.roll, rate_pid.pitch.kp: rate_pid.roll.kp, rate_pid.pitch.kd: "
+                "rate_pid.roll.kd}\n"
+                "bounds: {attitude_p.roll: [1, 12], rate_pid.roll.kp: [10, 80]}\n"
+                "scenarios: [{name: step}]\n"
+                "spread: {samples: 2, airframe_from_identified_intervals: true, motor_from_identified_intervals: true}\n"
+                "optimizer: {threads: 1}\n");
+  const auto tune = Cli({"tune", "--problem", (dir / "id-258" / "tune.yaml").string(), "--budget", "12", "--out",
+                         (dir / "tune").string(), "--quiet"});
+  ASSERT_EQ(tune.code, kExitOk) << tune.err;
+  const auto exported = Cli({"export", "--gains", (dir / "tune" / "gains.yaml").string(), "--airframe",
+                             (dir / "id-258" / "airframe.yaml").string(), "--format", "px4", "--out",
+                             (dir / "quad.params").string()});
+  ASSERT_EQ(exported.code, kExitOk) << exported.err;
+  EXPECT_NE(ReadFile(dir / "quad.params").find("MC_ROLLRATE_P"), std::string::npos);
+  const auto flown = Cli({"simulate", "--airframe", (dir / "id-262" / "airframe.yaml").string(), "--controller",
+                          (dir / "tune" / "gains.yaml").string(), "--scenario", "step"});
+  EXPECT_EQ(flown.code, kExitOk) << flown.err;
+  EXPECT_NE(flown.out.find("status:     completed"), std::string::npos) << flown.out;
 }
 
 TEST(IdentifyVehicleCli, UsageAndInputErrorsAreOneLineWithTheirExitCode) {
