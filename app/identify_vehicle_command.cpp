@@ -67,7 +67,7 @@ po::options_description VehicleOptions() {
       ("name", po::value<std::string>()->value_name("NAME")->default_value("identified"), "the airframe's name.")
       ("out", po::value<std::string>()->value_name("DIR"),
        "write into DIR: airframe.yaml, report.txt, replay.csv and the plots replay_fit.png (and replay_check.png "
-       "with --check).")
+       "with --check) and pulse_NN.png (the body rates logged and replayed around each motor pulse of the motor fit).")
       ("no-plots", po::bool_switch(), "with --out: skip the PNG plots.")
       ("json", po::bool_switch(), "print ONE JSON object with every figure on stdout; the text goes to stderr.")
       ("force", po::bool_switch(), "overwrite existing files in --out (never done without it).")
@@ -236,6 +236,51 @@ void PlotReplay(const Replay& replay, OutputFile& file) {
     panel.curves = {logged, predicted};
     figure.panels.push_back(panel);
   }
+  PlotPanels(figure, file);
+}
+
+// One figure per motor pulse the motor fit used: the body rates around it, logged and replayed (rotor speeds as
+// logged), and the pulsed rotor's speed.
+void PlotPulse(const StepResult& pulse, const ReplaySummary& replay, const VehicleLog& log, OutputFile& file) {
+  const double from_s = pulse.step.step_times_s.front() - 0.03, to_s = from_s + 0.2;
+  const auto motor = static_cast<Eigen::Index>(pulse.step.channel);
+  PlotFigure figure;
+  figure.title = Format("motor %d pulse at %.3f s: body rates logged and replayed, and its rotor speed", pulse.step.channel,
+                        pulse.step.step_times_s.front());
+  figure.height_px = 1100;
+  const char* axes[3] = {"roll rate p [rad/s]", "pitch rate q [rad/s]", "yaw rate r [rad/s]"};
+  for (int a = 0; a < 3; ++a) {
+    PlotPanel panel;
+    panel.x_label = "log time t [s]";
+    panel.y_label = axes[a];
+    PlotCurve logged, predicted;
+    logged.label = "logged gyro";
+    logged.colour = "#000000";
+    predicted.label = "model";
+    predicted.colour = "#d62728";
+    for (std::size_t k = 0; k < replay.time_s.size(); ++k) {
+      if (replay.time_s[k] < from_s || replay.time_s[k] > to_s) continue;
+      logged.x.push_back(replay.time_s[k]);
+      logged.y.push_back(replay.logged_rad_s[k][a]);
+      predicted.x.push_back(replay.time_s[k]);
+      predicted.y.push_back(replay.predicted_rad_s[k][a]);
+    }
+    panel.curves = {logged, predicted};
+    figure.panels.push_back(panel);
+  }
+  PlotPanel speed;
+  speed.x_label = "log time t [s]";
+  speed.y_label = Format("rotor %d speed [rad/s]", pulse.step.channel);
+  PlotCurve measured;
+  measured.label = "logged (ESC telemetry)";
+  measured.colour = "#1f77b4";
+  for (std::size_t k = 0; k < log.time_s.size(); ++k) {
+    if (log.time_s[k] < from_s || log.time_s[k] > to_s) continue;
+    measured.x.push_back(log.time_s[k]);
+    measured.y.push_back(log.rotor_speed_rad_s[k][motor]);
+  }
+  speed.curves = {measured};
+  figure.panels.push_back(speed);
   PlotPanels(figure, file);
 }
 
@@ -424,6 +469,16 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
                      (airframe.normalised ? "; NORMALISED (no mass given): per kg of vehicle" : "");
   file.rotor_names = airframe.rotor_names;
   file.sources = airframe.sources;
+  // The pulses the motor fit used, one plot each (known only now: reserved after the fits).
+  std::vector<std::unique_ptr<OutputFile>> pulse_plots;
+  std::vector<const StepResult*> pulses;
+  if (folder && plot_fit && motors) {
+    for (const StepResult& step : motors->steps) {
+      if (!step.used || step.step.step_times_s.empty()) continue;
+      pulses.push_back(&step);
+      pulse_plots.push_back(std::make_unique<OutputFile>(*folder / Format("pulse_%02zu.png", pulses.size()), force));
+    }
+  }
   std::vector<std::string> written;
   if (folder) {
     yaml->stream() << AirframeYaml(file);
@@ -431,7 +486,10 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
     csv->stream() << ReplayCsv(replays);
     if (plot_fit) PlotReplay(replays[0], *plot_fit);
     if (plot_check) PlotReplay(replays[own_replays], *plot_check);
-    for (OutputFile* f : {yaml.get(), report.get(), csv.get(), plot_fit.get(), plot_check.get()}) {
+    for (std::size_t i = 0; i < pulses.size(); ++i) PlotPulse(*pulses[i], replays[0].summary, read.log, *pulse_plots[i]);
+    std::vector<OutputFile*> files = {yaml.get(), report.get(), csv.get(), plot_fit.get(), plot_check.get()};
+    for (const auto& p : pulse_plots) files.push_back(p.get());
+    for (OutputFile* f : files) {
       if (f == nullptr) continue;
       f->Commit();
       written.push_back(f->path().string());

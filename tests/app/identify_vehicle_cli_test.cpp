@@ -60,10 +60,11 @@ TEST(IdentifyVehicleCli, TheThrowGivesAnAirframeWithIntervalsAndTheReplayOfBothL
   EXPECT_EQ(a.mass_kg, 0.42);
   ASSERT_TRUE(a.inertia_ci95_kg_m2 && a.thrust_coefficient_ci95_N_per_rad2_s2 && a.torque_coefficient_ci95_Nm_per_rad2_s2);
   ASSERT_TRUE(a.motor.time_constant_ci95_s && a.motor.delay_ci95_s);
-  // The motor lag of the flight log's motor pulses, as the motor-only fit of the same pulses gives (24-28 ms
-  // for the extract, docs/logs.md), and a racing quad's inertia: ~1e-3 kg m^2 at 0.42 kg and 0.11 m arms.
-  EXPECT_GT(a.motor.time_constant_s, 0.015);
-  EXPECT_LT(a.motor.time_constant_s, 0.035);
+  // The motor lag of the flight log's motor pulses: its interval meets the 24-28 ms that the motor-only fit of
+  // LOG00258_motors_extract.csv gives (../shared/data/motor-logs/PROVENANCE.md); and a racing quad's inertia,
+  // ~1e-3 kg m^2 at 0.42 kg and 0.11 m arms.
+  EXPECT_LT(a.motor.time_constant_ci95_s->lo, 0.028);
+  EXPECT_GT(a.motor.time_constant_ci95_s->hi, 0.024);
   for (int k = 0; k < 3; ++k) {
     EXPECT_GT(a.inertia_kg_m2[k], 2e-4) << k;
     EXPECT_LT(a.inertia_kg_m2[k], 5e-3) << k;
@@ -88,6 +89,7 @@ TEST(IdentifyVehicleCli, TheThrowGivesAnAirframeWithIntervalsAndTheReplayOfBothL
   if (HaveGnuplot()) {
     EXPECT_TRUE(std::filesystem::exists(dir / "id" / "replay_fit.png"));
     EXPECT_TRUE(std::filesystem::exists(dir / "id" / "replay_check.png"));
+    EXPECT_TRUE(std::filesystem::exists(dir / "id" / "pulse_01.png"));  // one per motor pulse the motor fit used
   }
   // --json: one object on stdout, with the replays and what was written.
   EXPECT_EQ(run.out.rfind("{\"command\":\"identify --vehicle\"", 0), 0u) << run.out.substr(0, 200);
