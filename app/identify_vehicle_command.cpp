@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -212,11 +213,10 @@ std::string ReplayCsv(const std::vector<Replay>& replays) {
   return csv;
 }
 
-void PlotReplay(const Replay& replay, OutputFile& file) {
-  PlotFigure figure;
-  figure.title = "replay: " + replay.label + " (each horizon restarts from the logged rates)";
+// Roll, pitch and yaw rate, logged and replayed, over [from_s, to_s] of the replay.
+std::vector<PlotPanel> RatePanels(const ReplaySummary& s, double from_s, double to_s) {
   const char* axes[3] = {"roll rate p [rad/s]", "pitch rate q [rad/s]", "yaw rate r [rad/s]"};
-  const ReplaySummary& s = replay.summary;
+  std::vector<PlotPanel> panels;
   for (int a = 0; a < 3; ++a) {
     PlotPanel panel;
     panel.x_label = "log time t [s]";
@@ -225,17 +225,25 @@ void PlotReplay(const Replay& replay, OutputFile& file) {
     logged.label = "logged gyro";
     logged.colour = "#000000";
     logged.width = 1.0;
-    predicted.label = Format("model (fit %.1f %%)", s.fit_percent[static_cast<std::size_t>(a)]);
+    predicted.label = Format("model (fit %.1f %% over the window)", s.fit_percent[static_cast<std::size_t>(a)]);
     predicted.colour = "#d62728";
     for (std::size_t k = 0; k < s.time_s.size(); ++k) {
+      if (s.time_s[k] < from_s || s.time_s[k] > to_s) continue;
       logged.x.push_back(s.time_s[k]);
       logged.y.push_back(s.logged_rad_s[k][a]);
       predicted.x.push_back(s.time_s[k]);
       predicted.y.push_back(s.predicted_rad_s[k][a]);
     }
     panel.curves = {logged, predicted};
-    figure.panels.push_back(panel);
+    panels.push_back(panel);
   }
+  return panels;
+}
+
+void PlotReplay(const Replay& replay, OutputFile& file) {
+  PlotFigure figure;
+  figure.title = "replay: " + replay.label + " (each horizon restarts from the logged rates)";
+  figure.panels = RatePanels(replay.summary, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
   PlotPanels(figure, file);
 }
 
@@ -248,26 +256,7 @@ void PlotPulse(const StepResult& pulse, const ReplaySummary& replay, const Vehic
   figure.title = Format("motor %d pulse at %.3f s: body rates logged and replayed, and its rotor speed", pulse.step.channel,
                         pulse.step.step_times_s.front());
   figure.height_px = 1100;
-  const char* axes[3] = {"roll rate p [rad/s]", "pitch rate q [rad/s]", "yaw rate r [rad/s]"};
-  for (int a = 0; a < 3; ++a) {
-    PlotPanel panel;
-    panel.x_label = "log time t [s]";
-    panel.y_label = axes[a];
-    PlotCurve logged, predicted;
-    logged.label = "logged gyro";
-    logged.colour = "#000000";
-    predicted.label = "model";
-    predicted.colour = "#d62728";
-    for (std::size_t k = 0; k < replay.time_s.size(); ++k) {
-      if (replay.time_s[k] < from_s || replay.time_s[k] > to_s) continue;
-      logged.x.push_back(replay.time_s[k]);
-      logged.y.push_back(replay.logged_rad_s[k][a]);
-      predicted.x.push_back(replay.time_s[k]);
-      predicted.y.push_back(replay.predicted_rad_s[k][a]);
-    }
-    panel.curves = {logged, predicted};
-    figure.panels.push_back(panel);
-  }
+  figure.panels = RatePanels(replay, from_s, to_s);
   PlotPanel speed;
   speed.x_label = "log time t [s]";
   speed.y_label = Format("rotor %d speed [rad/s]", pulse.step.channel);
