@@ -250,7 +250,8 @@ void PlotReplay(const Replay& replay, OutputFile& file) {
 // One figure per motor pulse the motor fit used: the body rates around it, logged and replayed (rotor speeds as
 // logged), and the pulsed rotor's speed.
 void PlotPulse(const StepResult& pulse, const ReplaySummary& replay, const VehicleLog& log, OutputFile& file) {
-  const double from_s = pulse.step.step_times_s.front() - 0.03, to_s = from_s + 0.2;
+  const double from_s = pulse.step.step_times_s.front() - 0.03;
+  const double to_s = std::min(from_s + 0.2, replay.time_s.empty() ? from_s : replay.time_s.back());  // panels alike
   const auto motor = static_cast<Eigen::Index>(pulse.step.channel);
   PlotFigure figure;
   figure.title = Format("motor %d pulse at %.3f s: body rates logged and replayed, and its rotor speed", pulse.step.channel,
