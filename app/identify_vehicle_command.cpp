@@ -131,9 +131,36 @@ double FastestRotor(const VehicleLog& log) {
   return speeds[static_cast<std::size_t>(k)];
 }
 
+std::string EstimateText(const Estimate& e) {
+  if (!e.has_interval) return Format("%6.1f (no interval)   ", 1e3 * e.value);
+  return Format("%6.1f [%5.1f, %5.1f]", 1e3 * e.value, 1e3 * e.lower_95, 1e3 * e.upper_95);
+}
+
+// Each rotor's motor fitted alone (the airframe takes the joint fit: one motor model for all four).
+std::string PerRotorMotors(const std::vector<MotorChannel>& channels) {
+  std::string text = "each motor alone:            T_rise [ms]           T_fall [ms]           delay [ms]\n";
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    try {
+      const MotorIdentificationSummary s = IdentifyMotor({channels[i]}, {});
+      const MotorFit& f = s.joint;
+      if (!s.usable()) {
+        text += Format("  motor %zu    not fitted: %s\n", i, f.message.c_str());
+        continue;
+      }
+      text += Format("  motor %zu    %2d steps  %s  %s  %s\n", i, f.steps, EstimateText(f.time_constant_s).c_str(),
+                     f.separate_fall ? EstimateText(f.time_constant_fall_s).c_str() : "  (one T_m)          ",
+                     EstimateText(f.delay_s).c_str());
+    } catch (const std::invalid_argument& e) {
+      text += Format("  motor %zu    not fitted: %s\n", i, OneLine(e.what()).c_str());
+    }
+  }
+  return text;
+}
+
 // The motors from the logged commands against the rotor speeds, inside [start, end].
+// `per_rotor` gets each motor fitted alone.
 std::optional<MotorIdentificationSummary> IdentifyLogMotors(const VehicleLogRead& read, double start_s, double end_s,
-                                                            std::ostream& err) {
+                                                            std::string& per_rotor, std::ostream& err) {
   if (read.throttle[0].empty()) {
     err << "identify: note: the log has no motor commands: the airframe gets an ideal motor\n";
     return std::nullopt;
@@ -151,7 +178,10 @@ std::optional<MotorIdentificationSummary> IdentifyLogMotors(const VehicleLogRead
   }
   try {
     MotorIdentificationSummary s = IdentifyMotor(channels, {});
-    if (s.usable()) return s;
+    if (s.usable()) {
+      per_rotor = PerRotorMotors(channels);
+      return s;
+    }
     err << "identify: note: no usable motor step in the motor window (" << s.joint.message
         << "): the airframe gets an ideal motor; set --motor-start/--motor-end around the motor pulses\n";
   } catch (const std::invalid_argument& e) {
@@ -408,8 +438,10 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
     throw InputError(log_path.string() + ": the window gives no usable vehicle model (report above)");
   }
 
+  std::string per_rotor_motors;
   const std::optional<MotorIdentificationSummary> motors =
-      IdentifyLogMotors(read, OptionalDouble(vm, "motor-start", options.start_s), OptionalDouble(vm, "motor-end", options.end_s), err);
+      IdentifyLogMotors(read, OptionalDouble(vm, "motor-start", options.start_s), OptionalDouble(vm, "motor-end", options.end_s),
+                        per_rotor_motors, err);
   VehicleAirframeOptions airframe_options;
   airframe_options.name = vm["name"].as<std::string>();
   if (vm.count("mass")) airframe_options.mass_kg = vm["mass"].as<double>();
@@ -424,7 +456,10 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
     text << report_text;
     throw InputError(log_path.string() + ": no airframe: " + OneLine(e.what()));
   }
-  if (motors) report_text += "\nmotors (logged commands against rotor speeds):\n" + motors->BriefReport();
+  if (motors) {
+    report_text += "\nmotors (logged commands against rotor speeds; the airframe takes the joint fit):\n" +
+                   motors->BriefReport() + per_rotor_motors;
+  }
 
   // Replays: this log and the check log, rotor speeds as logged and through the identified motors.
   const VehicleModel model = summary.Model();

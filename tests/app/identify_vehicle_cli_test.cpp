@@ -85,6 +85,7 @@ TEST(IdentifyVehicleCli, TheThrowGivesAnAirframeWithIntervalsAndTheReplayOfBothL
   EXPECT_NE(report.find("LOG00258_flight.csv, rotor speeds as logged"), std::string::npos) << report;
   EXPECT_NE(report.find("LOG00262_flight.csv, rotor speeds as logged"), std::string::npos) << report;
   EXPECT_NE(report.find("rotor speeds from commands via motors"), std::string::npos) << report;
+  EXPECT_NE(report.find("each motor alone:"), std::string::npos) << report;  // and jointly, above it
   EXPECT_EQ(ReadFile(dir / "id" / "replay.csv").rfind("replay,time_s,axis,logged_rad_s,predicted_rad_s\n", 0), 0u);
   if (HaveGnuplot()) {
     EXPECT_TRUE(std::filesystem::exists(dir / "id" / "replay_fit.png"));
