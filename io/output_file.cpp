@@ -2,9 +2,11 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -27,6 +29,58 @@ std::filesystem::path Clean(const std::filesystem::path& folder) {
   return clean;
 }
 
+// What --force may replace: a regular file. A symlink, FIFO, device or socket at the target is refused (writing
+// "onto" /dev/something must not turn it into a file, nor a symlink be swapped for a copy).
+void RequireReplaceable(const std::filesystem::path& target) {
+  std::error_code ec;
+  const auto status = std::filesystem::symlink_status(target, ec);
+  if (!std::filesystem::exists(status) || std::filesystem::is_regular_file(status)) return;
+  const char* kind = std::filesystem::is_symlink(status)     ? "a symbolic link"
+                     : std::filesystem::is_fifo(status)       ? "a FIFO"
+                     : std::filesystem::is_character_file(status) ? "a character device"
+                     : std::filesystem::is_block_file(status) ? "a block device"
+                     : std::filesystem::is_socket(status)     ? "a socket"
+                                                              : "not a regular file";
+  throw MakeInputError(target, 0, "", "a regular file to replace (--force replaces files only)", kind);
+}
+
+constexpr const char* kTempMark = ".tmp-";
+
+// The hidden temporary of `target` for this process: .NAME.tmp-PID-XXXXXX (mkstemp fills the X).
+std::string TempPattern(const std::filesystem::path& folder, const std::filesystem::path& target) {
+  return (folder / ("." + target.filename().string() + kTempMark + std::to_string(::getpid()) + "-XXXXXX")).string();
+}
+
+// Temporaries of `target` left by a process that no longer runs (killed before its Commit): removed, so that a
+// kill -9 leaves nothing behind after the next run. A live process's temporaries are kept.
+void RemoveAbandonedTemporaries(const std::filesystem::path& folder, const std::filesystem::path& target) {
+  const std::string prefix = "." + target.filename().string() + kTempMark;
+  std::error_code ec;
+  for (auto it = std::filesystem::directory_iterator(folder, ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // PID-XXXXXX
+    const std::size_t dash = rest.find('-');
+    if (dash == std::string::npos || dash == 0 || rest.size() != dash + 7) continue;
+    if (rest.find_first_not_of("0123456789") != dash) continue;
+    const auto pid = static_cast<pid_t>(std::stol(rest.substr(0, dash)));
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+    std::error_code ignored;
+    if (std::filesystem::is_regular_file(std::filesystem::symlink_status(it->path(), ignored))) {
+      std::filesystem::remove(it->path(), ignored);
+    }
+  }
+}
+
+// The bytes on disk before the rename makes them visible (a power loss must not leave an empty named file).
+void SyncFile(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
 }  // namespace
 
 void ThrowExists(const std::filesystem::path& target) {
@@ -41,7 +95,8 @@ OutputFile::OutputFile(std::filesystem::path target, bool overwrite)
   if (std::filesystem::is_directory(status)) {
     throw MakeInputError(target_, 0, "", "a file name", "a folder");
   }
-  if (std::filesystem::exists(status) && !overwrite_) ThrowExists(target_);
+  if (std::filesystem::exists(std::filesystem::symlink_status(target_, ec)) && !overwrite_) ThrowExists(target_);
+  RequireReplaceable(target_);
   std::filesystem::path folder = target_.parent_path();
   if (folder.empty()) folder = ".";
   if (!std::filesystem::is_directory(folder, ec)) {
@@ -55,7 +110,8 @@ OutputFile::OutputFile(std::filesystem::path target, bool overwrite)
     }
     created_folder_ = Clean(outermost);
   }
-  std::string pattern = (folder / ("." + target_.filename().string() + ".tmp-XXXXXX")).string();
+  RemoveAbandonedTemporaries(folder, target_);
+  std::string pattern = TempPattern(folder, target_);
   std::vector<char> buffer(pattern.begin(), pattern.end());
   buffer.push_back('\0');
   const int fd = ::mkstemp(buffer.data());
@@ -98,7 +154,9 @@ void OutputFile::Commit() {
       throw MakeInputError(target_, 0, "", "a complete write", "a write error (disk full?)");
     }
   }
+  SyncFile(temp_);
   if (overwrite_) {
+    RequireReplaceable(target_);  // again: something else may have appeared there meanwhile
     if (::rename(temp_.c_str(), target_.c_str()) != 0) {
       throw MakeInputError(target_, 0, "", "a file we can write", std::strerror(errno));
     }
@@ -115,6 +173,8 @@ void OutputFile::Commit() {
     }
   }
   committed_ = true;
+  std::filesystem::path folder = target_.parent_path();
+  SyncFile(folder.empty() ? std::filesystem::path(".") : folder);  // the new name itself
 }
 
 void RequireOutputFolder(const std::filesystem::path& dir) {

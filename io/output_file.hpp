@@ -1,7 +1,9 @@
 // An output file that appears only when complete: it is written to a hidden temporary file in the
 // target's folder and renamed onto the target by Commit(). An existing target is never replaced
-// unless `overwrite` (--force) is set; a run that fails before Commit() leaves nothing behind (not
-// even the folders created for the target).
+// unless `overwrite` (--force) is set, and then only a regular file (never a symlink, FIFO or device); a run
+// that fails before Commit() leaves nothing behind (not even the folders created for the target). The
+// temporary (.NAME.tmp-PID-XXXXXX) is synced to disk before the rename; one left by a killed process is
+// removed by the next OutputFile for the same target.
 #pragma once
 
 #include <filesystem>

@@ -1,10 +1,14 @@
 // Atomic output files and the JSON writer.
 #include "io/output_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "io/input_error.hpp"
 #include "io/json_writer.hpp"
@@ -91,6 +95,56 @@ TEST(OutputFile, ImpossibleTargets) {
   EXPECT_THROW(OutputFile(dir / "plain/out.csv", true), InputError);  // a file is not a folder
   EXPECT_THROW(OutputFile(dir.path(), true), InputError);             // a folder is not a file
   EXPECT_EQ(dir.Entries(), std::vector<std::string>{"plain"});
+}
+
+// --force replaces regular files only: a symlink, a FIFO or a device stays what it is (a write "onto" /dev/null
+// once turned it into a file).
+TEST(OutputFile, ForceReplacesOnlyRegularFiles) {
+  ScratchDir dir;
+  WriteFile(dir / "real.csv", "kept\n");
+  std::filesystem::create_symlink(dir / "real.csv", dir / "link.csv");
+  ASSERT_EQ(::mkfifo((dir / "fifo.csv").c_str(), 0600), 0);
+  auto message = [](const std::filesystem::path& target) {
+    try {
+      OutputFile f(target, true);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dir / "link.csv").find("expected a regular file to replace"), std::string::npos);
+  EXPECT_NE(message(dir / "link.csv").find("a symbolic link"), std::string::npos);
+  EXPECT_NE(message(dir / "fifo.csv").find("a FIFO"), std::string::npos);
+  EXPECT_NE(message("/dev/null").find("a character device"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::is_symlink(std::filesystem::symlink_status(dir / "link.csv")));
+  EXPECT_TRUE(std::filesystem::is_fifo(dir / "fifo.csv"));
+  EXPECT_EQ(ReadFile(dir / "real.csv"), "kept\n");
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"fifo.csv", "link.csv", "real.csv"}));  // no temporaries
+}
+
+// A run killed before its Commit leaves its hidden temporary; the next run that writes the same target removes
+// it, and keeps those of a process that still runs.
+TEST(OutputFile, TemporariesOfAKilledRunAreRemovedByTheNext) {
+  ScratchDir dir;
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // a pid that no longer runs
+  const std::string dead = ".out.csv.tmp-" + std::to_string(child) + "-a1b2c3";
+  const std::string alive = ".out.csv.tmp-" + std::to_string(::getpid()) + "-d4e5f6";
+  WriteFile(dir / dead, "half");
+  WriteFile(dir / alive, "in use");
+  WriteFile(dir / ".other.csv.tmp-1-zzzzzz", "another target's");
+  {
+    OutputFile file(dir / "out.csv", false);
+    file.stream() << "a\n";
+    file.Commit();
+  }
+  const std::vector<std::string> entries = dir.Entries();
+  EXPECT_EQ(std::count(entries.begin(), entries.end(), dead), 0);
+  EXPECT_EQ(std::count(entries.begin(), entries.end(), alive), 1);
+  EXPECT_EQ(std::count(entries.begin(), entries.end(), ".other.csv.tmp-1-zzzzzz"), 1);
+  EXPECT_EQ(ReadFile(dir / "out.csv"), "a\n");
 }
 
 TEST(JsonWriter, NestedValuesAndNull) {
