@@ -1,6 +1,11 @@
 #include "app/command_line.hpp"
 
+#include <cmath>
+
+#include <boost/any.hpp>
+
 #include "io/input_error.hpp"
+#include "io/number_text.hpp"
 
 namespace quadtune::app {
 
@@ -11,7 +16,16 @@ std::optional<po::variables_map> ParseCommandLine(const std::vector<std::string>
                                                   std::ostream& out) {
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(args).options(options).run(), vm);
+    const po::parsed_options parsed = po::command_line_parser(args).options(options).run();
+    // With no positional options declared, Boost keeps a word that is no option's value as a nameless
+    // option and store() drops it: a stray word (or a second value after --command A) would be ignored.
+    for (const po::option& o : parsed.options) {
+      if (o.string_key.empty()) {
+        throw UsageError("unexpected argument " + Quoted(o.original_tokens.empty() ? "" : o.original_tokens.front()) +
+                         ": expected options only (--name value)");
+      }
+    }
+    po::store(parsed, vm);
     po::notify(vm);
   } catch (const po::error& e) {
     throw UsageError(e.what());
@@ -19,6 +33,13 @@ std::optional<po::variables_map> ParseCommandLine(const std::vector<std::string>
   if (vm.count("help")) {
     out << help;
     return std::nullopt;
+  }
+  // Boost reads "nan", "inf" and "-inf" as numbers; no number of any command means them.
+  for (const auto& [name, value] : vm) {
+    const double* number = boost::any_cast<double>(&value.value());
+    if (number && !std::isfinite(*number)) {
+      throw UsageError("--" + name + ": expected a finite number, found " + ShortestText(*number));
+    }
   }
   return vm;
 }

@@ -10,8 +10,10 @@
 
 namespace quadtune::app {
 
-/// Parses `args` against `options`; a bad command line throws UsageError (exit code 2). With --help it
-/// prints `help` on `out` and returns nothing: the command then exits 0.
+/// Parses `args` against `options`; a bad command line throws UsageError (exit code 2): an unknown option,
+/// a word that is no option's value ("unexpected argument 'extra'"), a number option that is not finite
+/// ("--start: expected a finite number, found nan"). With --help it prints `help` on `out` and returns
+/// nothing: the command then exits 0.
 std::optional<boost::program_options::variables_map> ParseCommandLine(
     const std::vector<std::string>& args, const boost::program_options::options_description& options,
     const std::string& help, std::ostream& out);

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include <boost/program_options.hpp>
 
@@ -52,7 +53,8 @@ po::options_description Options() {
        "said so on stderr.")
       ("speed-unit", po::value<std::string>()->value_name("U"),
        "rpm | rad_s | erpm (electrical RPM; needs --poles). Default: from the header ('(rad/s)', '_rpm'), else rad/s.")
-      ("poles", po::value<int>()->value_name("N")->default_value(0), "motor magnet count for erpm (e.g. 14).")
+      ("poles", po::value<int>()->value_name("N")->default_value(0),
+       "motor magnet count for erpm: an even number >= 2 (e.g. 14).")
       ("motor", po::value<int>()->value_name("N"), "fit only motor N (0-based index into the column lists). "
        "Default: every motor, one model for all.")
       ("start", po::value<double>()->value_name("S"), "use only samples at log time >= S [s].")
@@ -449,9 +451,15 @@ std::string IdentifyHelp() {
        "delay_s, speed_min_rad_s, speed_max_rad_s, throttle_slope_rad_s, throttle_offset_rad_s) and the interval\n"
        "keys the airframe loader reads, time_constant_ci95_s and delay_ci95_s: [lo, hi] (robustness spreads draw\n"
        "from them); the other intervals are in comments. Paste its motor: section into an airframe file.\n\n"
+       "Samples kept (inside --start/--end) must be physical: a rotor speed beyond +-1e5 rad/s (+-954930 rpm)\n"
+       "or a command whose throttle G lies outside [-1, 2] (PWM 0..3000 us, DShot up to 4046) is a logging\n"
+       "glitch and refused with its line and column (cut it out with --start/--end); a fit that is not finite\n"
+       "is no fit, and nothing is written.\n\n"
        "Exit codes: 0 ok; 1 bad input (one line on stderr naming FILE:LINE[:COLUMN]: missing columns, text\n"
-       "where numbers must be, time going back, an all-zero speed column, fewer than two steps, no usable\n"
-       "step); 2 usage. Outputs appear only when complete and never replace a file without --force.\n\n"
+       "where numbers must be, time going back, an all-zero speed column, a sample beyond the limits, fewer\n"
+       "than two steps, no usable step, no finite fit); 2 usage (also one column in two roles, a number that\n"
+       "is not finite, an unexpected argument). Outputs appear only when complete and never replace a file\n"
+       "without --force.\n\n"
        "Examples (from the checkout folder, with ../shared beside it):\n"
        "  quadtune identify --log ../shared/data/motor-logs/SO_V5_TimeConstant_Test_2023-12-16_130840.csv \\\n"
        "                    --out id-so-v5\n"
@@ -550,7 +558,24 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
   const std::string table = summary.FullReport();
   text << table;
   if (!summary.usable()) {
-    throw InputError(log_path.string() + ": expected at least one usable step, found none: " + summary.joint.message);
+    const bool any_usable = std::any_of(summary.steps.begin(), summary.steps.end(),
+                                        [](const StepResult& r) { return r.step.quality.usable(); });
+    throw InputError(log_path.string() +
+                     (any_usable ? ": expected a joint fit of the usable steps, found none: "
+                                 : ": expected at least one usable step, found none: ") +
+                     summary.joint.message);
+  }
+  // The last guard before motor.yaml: a value that is not finite is never written.
+  const MotorModel model = summary.Model();
+  for (const auto& [key, value] : {std::pair("time_constant_s", model.time_constant_s),
+                                   std::pair("time_constant_fall_s", model.time_constant_fall_s),
+                                   std::pair("delay_s", model.delay_s),
+                                   std::pair("throttle_slope_rad_s", model.throttle_slope_rad_s),
+                                   std::pair("throttle_offset_rad_s", model.throttle_offset_rad_s)}) {
+    if (!std::isfinite(value)) {
+      throw InputError(log_path.string() + ": " + key + ": expected a finite value from the fit, found " +
+                       ShortestText(value) + " (nothing written)");
+    }
   }
 
   std::vector<std::string> written;

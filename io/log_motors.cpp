@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <utility>
 
 #include "io/input_error.hpp"
 #include "io/number_text.hpp"
@@ -33,9 +34,9 @@ std::string Hz(double value) {
 }
 
 /// One channel: the command held onto the speed's sample times (samples before the first command, or
-/// outside --start/--end, are left out).
-MotorChannel Align(const LogSeries& command, const LogSeries& speed, double speed_to_rad_s, const std::string& command_unit,
-                   const MotorLogRequest& request) {
+/// outside --start/--end, are left out); a sample beyond the physical limits (motor_log.hpp) is refused.
+MotorChannel Align(const std::filesystem::path& path, const LogSeries& command, const LogSeries& speed,
+                   double speed_to_rad_s, const std::string& command_unit, const MotorLogRequest& request) {
   MotorChannel channel;
   channel.name = speed.name;
   std::size_t c = 0;
@@ -48,6 +49,10 @@ MotorChannel Align(const LogSeries& command, const LogSeries& speed, double spee
     const double raw = command.value[c];
     bool driven = std::isfinite(raw);  // PX4: NaN = disarmed
     const double throttle = driven ? ThrottleFromCommand(raw, command_unit, &driven) : 0.0;
+    for (const auto& [series, beyond] : {std::pair(&speed, RotorSpeedBeyondLimit(speed.value[i], "rpm", speed_to_rad_s)),
+                                         std::pair(&command, driven ? ThrottleBeyondLimit(raw, command_unit) : "")}) {
+      if (!beyond.empty()) throw InputError(path.string() + ": " + series->name + " at log time " + ShortestText(t) + " s: " + beyond);
+    }
     channel.time_s.push_back(t);
     channel.throttle.push_back(throttle);
     channel.driven.push_back(driven);
@@ -213,7 +218,7 @@ MotorLog ReadFlightLogMotors(const std::filesystem::path& path, logs::LogFormat 
   }
   for (const FlightLogMotor& m : motors) {
     CheckRotorSpeedRate(path, format, m.speed_rpm);
-    MotorChannel channel = Align(m.command, m.speed_rpm, kRpmToRadPerS, log.command_unit, request);
+    MotorChannel channel = Align(path, m.command, m.speed_rpm, kRpmToRadPerS, log.command_unit, request);
     if (channel.time_s.size() < 2) {
       throw InputError(path.string() + ": " + m.speed_rpm.name + ": expected at least two samples with a command" +
                        (request.start_s || request.end_s ? " within --start/--end" : "") + ", found " +

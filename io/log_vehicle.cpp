@@ -688,9 +688,7 @@ void SetGyroCutoff(LogFormat format, const logs::LogSummary& summary, const Vehi
 }
 
 void CheckRequest(const VehicleLogRequest& request) {
-  if (request.motor_poles < 0 || request.motor_poles % 2 != 0) {
-    throw UsageError("--poles: expected a positive even magnet count, found " + std::to_string(request.motor_poles));
-  }
+  CheckMotorPoles(request.motor_poles);
   if (!std::isfinite(request.gyro_lowpass_cutoff_hz)) {
     throw UsageError(std::string(kCutoffOption) + ": expected a cut-off in Hz (0 = no filter), found " +
                      ShortestText(request.gyro_lowpass_cutoff_hz));

@@ -6,7 +6,10 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
+#include "core/format.hpp"
 #include "io/input_error.hpp"
 #include "io/log_motors.hpp"
 #include "io/logs/blackbox_csv.hpp"
@@ -262,6 +265,24 @@ void CheckUnit(const std::string& option, const std::string& value, std::initial
   throw UsageError(option + ": expected " + list + ", found " + Quoted(value));
 }
 
+// A column in two roles (--speed naming the time column, one column as command and speed) would fit the
+// log against itself.
+void CheckOneRolePerColumn(const Table& t, int time, const std::vector<int>& commands, const std::vector<int>& speeds) {
+  std::vector<std::pair<int, std::string>> roles = {{time, "--time"}};
+  for (std::size_t m = 0; m < commands.size(); ++m) {
+    const std::string motor = commands.size() > 1 ? " (motor " + std::to_string(m) + ")" : "";
+    roles.emplace_back(commands[m], "--command" + motor);
+    roles.emplace_back(speeds[m], "--speed" + motor);
+  }
+  for (std::size_t a = 0; a < roles.size(); ++a) {
+    for (std::size_t b = a + 1; b < roles.size(); ++b) {
+      if (roles[a].first != roles[b].first) continue;
+      throw UsageError("column " + Quoted(t.header[roles[a].first], 48) + ": expected a column in one role only, found it as " +
+                       roles[a].second + " and as " + roles[b].second);
+    }
+  }
+}
+
 }  // namespace
 
 double CommandUnitsPerThrottle(const std::string& unit) {
@@ -285,6 +306,29 @@ std::string ThrottleMappingText(const std::string& unit) {
   if (unit == "pwm_us") return "throttle = (PWM us - 1000) / 1000";
   if (unit == "dshot") return "throttle = (DShot - 48) / 1999; DShot 0 = disarmed";
   return "throttle = command (normalised 0..1)";
+}
+
+std::string RotorSpeedBeyondLimit(double logged, const std::string& unit, double to_rad_s) {
+  if (std::fabs(logged * to_rad_s) <= kMaxRotorSpeedRadS) return "";
+  const std::string limit = Format("%g", kMaxRotorSpeedRadS);
+  return "expected a rotor speed within +-" +
+         (unit == "rad_s" ? limit + " rad/s" : Format("%g", kMaxRotorSpeedRadS / to_rad_s) + " " + unit + " (" + limit + " rad/s)") +
+         ", found " + ShortestText(logged);
+}
+
+std::string ThrottleBeyondLimit(double logged, const std::string& command_unit) {
+  bool driven = true;
+  const double throttle = ThrottleFromCommand(logged, command_unit, &driven);
+  if (throttle >= kMinThrottle && throttle <= kMaxThrottle) return "";
+  return "expected a command whose throttle (" + ThrottleMappingText(command_unit) + ") is within [" +
+         Format("%g, %g", kMinThrottle, kMaxThrottle) + "], found " + ShortestText(logged) + " (throttle " +
+         Format("%g", throttle) + ")";
+}
+
+void CheckMotorPoles(int poles) {
+  if (poles != 0 && (poles < 2 || poles % 2 != 0)) {
+    throw UsageError("--poles: expected an even number of magnets >= 2 (e.g. 14), found " + std::to_string(poles));
+  }
 }
 
 namespace {
@@ -313,6 +357,7 @@ MotorLogRequest WithBlackboxColumns(const std::filesystem::path& path, MotorLogR
 
 MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& original_request) {
   CheckUnit("--format", original_request.format, {"auto", "rcbenchmark", "csv", "ulog", "dataflash", "blackbox"});
+  CheckMotorPoles(original_request.poles);
   logs::LogFormat flight_log = logs::LogFormat::kUnknown;
   if (original_request.format != "csv" && original_request.format != "rcbenchmark" && std::filesystem::is_regular_file(path)) {
     flight_log = logs::DetectLogFileFormat(path);
@@ -403,6 +448,7 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
     throw UsageError("--command and --speed: expected one speed column per command column, found " +
                      std::to_string(commands.size()) + " and " + std::to_string(speeds.size()));
   }
+  CheckOneRolePerColumn(t, time, commands, speeds);
   if (request.motor) {
     if (*request.motor < 0 || *request.motor >= static_cast<int>(commands.size())) {
       throw UsageError("--motor: expected an index 0.." + std::to_string(commands.size() - 1) +
@@ -444,9 +490,6 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
   if ((log.speed_unit == "erpm" || log.speed_unit == "erpm100") && request.poles <= 0) {
     throw UsageError("--speed-unit " + log.speed_unit +
                      ": expected --poles N (the motor's magnet count, Betaflight motor_poles, e.g. 14), found none");
-  }
-  if (request.poles < 0 || request.poles % 2 != 0) {
-    throw UsageError("--poles: expected a positive even magnet count, found " + std::to_string(request.poles));
   }
 
   // Samples: a row without a time is skipped; a motor's sample without command or speed is skipped.
@@ -536,10 +579,19 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
         continue;
       }
       bool driven = true;
+      const double throttle = ThrottleFromCommand(*raw_commands[m][i], log.command_unit, &driven);
+      const double speed = *raw_speeds[m][i] * speed_scale;
+      for (const auto& [column, option, beyond] :
+           {std::tuple(commands[m], "--command", ThrottleBeyondLimit(*raw_commands[m][i], log.command_unit)),
+            std::tuple(speeds[m], "--speed", RotorSpeedBeyondLimit(*raw_speeds[m][i], log.speed_unit, speed_scale))}) {
+        if (beyond.empty()) continue;
+        throw InputError(path.string() + ":" + std::to_string(lines[i]) + ":" + std::to_string(column + 1) + ": column " +
+                         Quoted(t.header[column], 48) + " (" + option + "): " + beyond);
+      }
       channel.time_s.push_back(times[i]);
-      channel.throttle.push_back(ThrottleFromCommand(*raw_commands[m][i], log.command_unit, &driven));
+      channel.throttle.push_back(throttle);
       channel.driven.push_back(driven);
-      channel.speed_rad_s.push_back(*raw_speeds[m][i] * speed_scale);
+      channel.speed_rad_s.push_back(speed);
     }
     if (skipped > 0) {
       log.notes.push_back(channel.name + ": " + std::to_string(skipped) + " samples with an empty command or speed cell skipped");

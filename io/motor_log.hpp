@@ -10,6 +10,12 @@
 // A unit not given is read from the header ("Time (s)", "(rad/s)", "(µs)", "_us", "_rpm", ...) or,
 // for the command, recognised from the range of its values; every such guess is reported in `notes`.
 //
+// Physical limits (optimize/motor_steps.hpp): a sample kept (inside --start/--end) with a rotor speed
+// beyond ±1e5 rad/s (±954 930 rpm) or a command whose throttle Γ lies outside [−1, 2] (PWM 0..3000 µs,
+// DShot up to 4046, normalised −1..2) is a logging glitch and refused, naming its line and column (its
+// log time in a ULog or DataFlash log): one such sample gave a fit with RMSE inf and a slope of −3.8e305.
+// A column serves one role only (the time, one motor's command or one motor's speed).
+//
 // CSV traps handled (../shared/data/motor-logs/PROVENANCE.md): UTF-8 byte-order mark, non-ASCII
 // headers, empty cells (a sample with an empty cell in a needed column is skipped), a trailing empty
 // column, `#` comment lines anywhere, uneven sampling, CRLF line ends, quoted cells.
@@ -54,6 +60,15 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
 
 /// Γ for one command value; `driven` is set false for DShot 0–47.
 double ThrottleFromCommand(double value, const std::string& unit, bool* driven);
+
+/// "" when a sample keeps the physical limits above; else "expected …, found …" for the InputError that
+/// names where the sample is. `logged` is the value as logged, in `unit` (`to_rad_s` rad/s per unit) or
+/// in `command_unit`.
+std::string RotorSpeedBeyondLimit(double logged, const std::string& unit, double to_rad_s);
+std::string ThrottleBeyondLimit(double logged, const std::string& command_unit);
+
+/// Throws UsageError unless `poles` is 0 (not given) or a magnet count: even and at least 2.
+void CheckMotorPoles(int poles);
 
 /// Raw command units per unit Γ (1000 for PWM µs, 1999 for DShot, 1 for normalised).
 double CommandUnitsPerThrottle(const std::string& unit);

@@ -20,6 +20,8 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
@@ -232,6 +234,26 @@ void SlopeOffset(double speed_low, double speed_high, double low, double high, c
   }
 }
 
+// The first figure of a fit that is not a finite number ("" when all are): such a fit is no fit.
+std::string NonFiniteFigure(const MotorFit& f) {
+  const std::pair<const char*, double> figures[] = {{"T_rise", f.time_constant_s.value},
+                                                    {"T_fall", f.time_constant_fall_s.value},
+                                                    {"the delay", f.delay_s.value},
+                                                    {"the RMSE", f.rmse_rad_s},
+                                                    {"R^2", f.r_squared}};
+  for (const auto& [what, value] : figures) {
+    if (!std::isfinite(value)) return what;
+  }
+  for (const LocalThrottleMap& m : f.maps) {
+    for (const double v : {m.initial_speed_rad_s.value, m.slope_rad_s.value, m.offset_rad_s.value}) {
+      if (!std::isfinite(v)) return "a throttle map";
+    }
+  }
+  return "";
+}
+
+const char* const kNotFinite = " is not finite (the samples hold values the model cannot follow)";
+
 // Solves one problem (a single step or the joint fit) and fills everything of MotorFit; `model`
 // receives the fitted speed of each segment. Inside, times are in ms and maps are two speeds (see
 // MotorSegmentResidual); everything reported is converted back to s and (k, p).
@@ -262,6 +284,15 @@ MotorFit Solve(const FitProblem& fp, const MotorIdentificationOptions& o, std::v
     initial[i] = v[0];
     map[0] += levels[i][1] / static_cast<double>(S);
     map[1] += levels[i][2] / static_cast<double>(S);
+  }
+  // A start that is not finite would only give Ceres's message about an invalid parameter block.
+  bool finite_start = std::isfinite(rise) && std::isfinite(fall) && std::isfinite(delay);
+  for (std::size_t i = 0; i < S; ++i) {
+    for (const double v : {levels[i][0], levels[i][1], levels[i][2], initial[i]}) finite_start = finite_start && std::isfinite(v);
+  }
+  if (!finite_start) {
+    fit.message = std::string("no fit: the start from the grid") + kNotFinite;
+    return fit;
   }
   ceres::Problem problem;
   int samples = 0;
@@ -419,6 +450,10 @@ MotorFit Solve(const FitProblem& fp, const MotorIdentificationOptions& o, std::v
     m.throttle_min = low[i];
     m.throttle_max = high[i];
     fit.maps.push_back(m);
+  }
+  if (const std::string figure = NonFiniteFigure(fit); fit.fitted && !figure.empty()) {
+    fit.fitted = false;
+    fit.message = "no fit: " + figure + kNotFinite;
   }
   fit.solve_time_s = Seconds(start);
   return fit;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/format.hpp"
+
 namespace quadtune {
 namespace {
 
@@ -124,6 +126,14 @@ void MotorChannel::Validate() const {
     if (!std::isfinite(time_s[i]) || !std::isfinite(throttle[i]) || !std::isfinite(speed_rad_s[i])) {
       throw std::invalid_argument(name + ": expected finite values, found a non-finite one at sample " +
                                   std::to_string(i));
+    }
+    if (!(std::fabs(speed_rad_s[i]) <= kMaxRotorSpeedRadS)) {
+      throw std::invalid_argument(name + Format(": expected rotor speeds within +-%g rad/s, found %g at sample ",
+                                                kMaxRotorSpeedRadS, speed_rad_s[i]) + std::to_string(i));
+    }
+    if (!(throttle[i] >= kMinThrottle && throttle[i] <= kMaxThrottle)) {
+      throw std::invalid_argument(name + Format(": expected throttles within [%g, %g], found %g at sample ", kMinThrottle,
+                                                kMaxThrottle, throttle[i]) + std::to_string(i));
     }
     if (i > 0 && time_s[i] < time_s[i - 1]) {
       throw std::invalid_argument(name + ": expected non-decreasing times, found time going back at sample " +

@@ -10,6 +10,13 @@
 
 namespace quadtune {
 
+/// The physical limits of one motor sample. A rotor speed beyond ±kMaxRotorSpeedRadS (about 955 000 rpm,
+/// ten times the fastest hobby motors) or a throttle outside [kMinThrottle, kMaxThrottle] (PWM 0..3000 µs,
+/// DShot up to 4046) is a logging glitch, not a measurement: one such sample ruins a least-squares fit.
+inline constexpr double kMaxRotorSpeedRadS = 1e5;
+inline constexpr double kMinThrottle = -1.0;
+inline constexpr double kMaxThrottle = 2.0;
+
 /// One motor's log. Throttle Γ is the ESC's command scaled to [0, 1] (the front end maps PWM µs, DShot
 /// values or normalised commands onto it); speeds are mechanical rotor speeds [rad/s].
 struct MotorChannel {
@@ -21,7 +28,8 @@ struct MotorChannel {
   std::vector<bool> driven;
 
   /// Throws std::invalid_argument (naming the channel) unless the vectors have equal lengths (driven
-  /// may be empty), times are finite and non-decreasing, and every value is finite.
+  /// may be empty), times are finite and non-decreasing, and every value is finite and within the
+  /// physical limits above.
   void Validate() const;
 };
 

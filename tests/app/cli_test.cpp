@@ -90,6 +90,25 @@ TEST(Cli, UsageErrorsExitTwoWithOneLine) {
   }
 }
 
+// A stray word on the command line is refused by every command, before any file is read (it was ignored).
+TEST(Cli, AnUnexpectedArgumentIsAUsageErrorInEveryCommand) {
+  ScratchDir dir;
+  const std::string missing = (dir / "missing.yaml").string();
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"simulate", "extra"}, {"simulate", "--airframe", missing, "extra"},
+        {"tune", "--problem", missing, "extra"}, {"compare", "--problem", missing, "extra"},
+        {"identify", "--log", missing, "extra"}, {"identify", "--vehicle", "--log", missing, "extra"},
+        {"identify", "--log", missing, "--command", "a", "extra", "--speed", "b"},
+        {"export", "--gains", missing, "--airframe", missing, "--format", "px4", "extra"},
+        {"log", "info", missing, "extra"}}) {
+    const auto run = Cli(args);
+    EXPECT_EQ(run.code, kExitUsage) << args.front() << ": " << run.err;
+    EXPECT_EQ(CountLines(run.err), 1) << run.err;
+    EXPECT_EQ(run.err.rfind("quadtune " + args.front() + " usage: unexpected argument 'extra': expected options only (--name value)", 0), 0u)
+        << run.err;
+  }
+}
+
 TEST(Cli, StepWritesOneRowPerMillisecond) {
   ScratchDir dir;
   const auto out = dir / "traj.csv";

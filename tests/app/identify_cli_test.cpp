@@ -45,6 +45,15 @@ std::string LastLine(const std::string& text) {
   return t.substr(t.rfind('\n') == std::string::npos ? 0 : t.rfind('\n') + 1);
 }
 
+// `csv` with the cell in column `column` (1-based) of line `line` (1-based) set to `value`.
+std::string WithCell(const std::string& csv, int line, int column, const std::string& value) {
+  std::size_t begin = 0;
+  for (int n = 1; n < line; ++n) begin = csv.find('\n', begin) + 1;
+  for (int c = 1; c < column; ++c) begin = csv.find(',', begin) + 1;
+  const std::size_t end = csv.find_first_of(",\n", begin);
+  return csv.substr(0, begin) + value + csv.substr(end);
+}
+
 bool HaveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
 
 TEST(IdentifyCli, HelpTeachesOptionsUnitsAndTheRealLogExamples) {
@@ -211,6 +220,83 @@ TEST(IdentifyCli, UsageErrorsExitTwo) {
     EXPECT_EQ(run.code, kExitUsage) << args.back();
     EXPECT_EQ(test::CountLines(run.err), 1) << run.err;
     EXPECT_NE(run.err.find("identify"), std::string::npos) << run.err;
+  }
+}
+
+// One glitch sample beyond the physical limits inside the window is refused with its line and column:
+// no fit of it, no motor.yaml (it gave a 2 ms time constant, RMSE inf and a slope of -3.8e305).
+TEST(IdentifyCli, AnAbsurdSampleIsRefusedWithItsLineAndColumnAndNothingIsWritten) {
+  ScratchDir dir;
+  const std::string csv = ReadFile(SyntheticCsv(dir, 4));
+  struct Case {
+    int column;
+    std::string value, expected;
+  };
+  const int line = 600;  // inside the steps' window
+  for (const Case& c : std::vector<Case>{
+           {3, "1e308", ":600:3: column 'speed_rpm' (--speed): expected a rotor speed within +-954930 rpm (100000 rad/s), found 1e+308"},
+           {3, "-2e6", ":600:3: column 'speed_rpm' (--speed): expected a rotor speed within +-954930 rpm (100000 rad/s), found -2e+06"},
+           {2, "1e308", ":600:2: column 'pwm_us' (--command): expected a command whose throttle (throttle = (PWM us - 1000) / "
+                        "1000) is within [-1, 2], found 1e+308 (throttle 1e+305)"}}) {
+    const auto log = WriteFile(dir / "glitch.csv", WithCell(csv, line, c.column, c.value));
+    std::vector<std::string> args = Mapping(log);
+    args.insert(args.end(), {"--out", (dir / "id").string(), "--no-plots", "--force", "--start", "0.5", "--end", "4"});
+    const auto run = Cli(args);
+    EXPECT_EQ(run.code, kExitBadInput) << run.out;
+    EXPECT_EQ(run.err, log.string() + c.expected + "\n");
+    EXPECT_EQ(run.err.find("ParameterBlock"), std::string::npos) << run.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "id" / "motor.yaml")) << c.value;
+  }
+  // The limits are in the help.
+  EXPECT_NE(Cli({"identify", "--help"}).out.find("beyond +-1e5 rad/s"), std::string::npos);
+}
+
+TEST(IdentifyCli, NonFiniteNumbersInOptionsAreUsageErrorsNamingTheOption) {
+  ScratchDir dir;
+  const std::vector<std::string> mapping = Mapping(SyntheticCsv(dir, 4));
+  for (const char* option : {"--start", "--end", "--step-threshold", "--max-delay"}) {
+    for (const char* value : {"nan", "inf", "-inf"}) {
+      std::vector<std::string> args = mapping;
+      args.insert(args.end(), {option, value});
+      const auto run = Cli(args);
+      EXPECT_EQ(run.code, kExitUsage) << option << " " << value;
+      EXPECT_EQ(run.err, std::string("quadtune identify usage: ") + option + ": expected a finite number, found " + value +
+                             " (see quadtune identify --help)\n");
+    }
+  }
+}
+
+TEST(IdentifyCli, OneColumnInTwoRolesIsAUsageError) {
+  ScratchDir dir;
+  const auto log = SyntheticCsv(dir, 4);
+  struct Case {
+    std::vector<std::string> columns;
+    std::string expected;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"--time", "time_ms", "--command", "pwm_us", "--speed", "time_ms"},
+            "column 'time_ms': expected a column in one role only, found it as --time and as --speed"},
+           {{"--time", "time_ms", "--command", "speed_rpm", "--speed", "speed_rpm"},
+            "column 'speed_rpm': expected a column in one role only, found it as --command and as --speed"},
+           {{"--time", "time_ms", "--command", "pwm_us,pwm_us", "--speed", "speed_rpm,unused"},
+            "column 'pwm_us': expected a column in one role only, found it as --command (motor 0) and as --command (motor 1)"}}) {
+    std::vector<std::string> args = {"identify", "--log", log.string()};
+    args.insert(args.end(), c.columns.begin(), c.columns.end());
+    const auto run = Cli(args);
+    EXPECT_EQ(run.code, kExitUsage) << run.out;
+    EXPECT_EQ(run.err, "quadtune identify usage: " + c.expected + " (see quadtune identify --help)\n");
+  }
+}
+
+TEST(IdentifyCli, APoleCountThatIsNoEvenMagnetCountSaysWhatWasExpected) {
+  ScratchDir dir;
+  const auto log = SyntheticCsv(dir, 4);
+  for (const char* poles : {"-14", "13", "1"}) {
+    const auto run = Cli({"identify", "--log", log.string(), "--time", "time_ms", "--command", "pwm_us", "--speed",
+                          "speed_rpm", "--speed-unit", "erpm", "--poles", poles});
+    EXPECT_EQ(run.code, kExitUsage) << poles;
+    EXPECT_EQ(run.err, std::string("quadtune identify usage: --poles: expected an even number of magnets >= 2 (e.g. "
+                                   "14), found ") + poles + " (see quadtune identify --help)\n");
   }
 }
 

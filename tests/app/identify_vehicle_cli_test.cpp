@@ -173,5 +173,17 @@ TEST(IdentifyVehicleCli, UsageAndInputErrorsAreOneLineWithTheirExitCode) {
   EXPECT_EQ(test::CountLines(absent.err), 1) << absent.err;
 }
 
+TEST(IdentifyVehicleCli, NonFiniteNumbersInOptionsAreUsageErrorsNamingTheOption) {
+  for (const char* option : {"--start", "--end", "--thrust-start", "--thrust-end", "--motor-start", "--motor-end",
+                             "--replay-start", "--replay-end", "--gyro-lowpass-hz", "--horizon", "--mass", "--arm-length"}) {
+    for (const char* value : {"nan", "inf"}) {
+      const auto run = Cli({"identify", "--vehicle", "--log", "x.csv", option, value});
+      EXPECT_EQ(run.code, kExitUsage) << option << " " << value;
+      EXPECT_EQ(run.err, std::string("quadtune identify usage: ") + option + ": expected a finite number, found " + value +
+                             " (see quadtune identify --help)\n");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace quadtune::app

@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -239,6 +242,33 @@ TEST(MotorIdentification, FewerThanTwoStepsIsAnError) {
     EXPECT_NE(std::string(e.what()).find("expected at least two command steps"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("found 1"), std::string::npos) << e.what();
   }
+}
+
+// A glitch beyond the physical limits (motor_steps.hpp) is refused before any fit: fitted, one 1e308 speed
+// gave RMSE inf and a slope of -3.8e305, one 1e308 throttle a Ceres "ParameterBlock ... invalid value".
+TEST(MotorIdentification, SamplesBeyondThePhysicalLimitsAreRefusedBeforeTheFit) {
+  const MotorChannel log = MakeSyntheticLog({}, SyntheticLogOptions{});
+  const std::size_t k = log.time_s.size() / 2;
+  for (const auto& [values, value, expected] :
+       std::vector<std::tuple<std::vector<double> MotorChannel::*, double, std::string>>{
+           {&MotorChannel::speed_rad_s, 1e308, "synthetic: expected rotor speeds within +-100000 rad/s, found 1e+308 at sample "},
+           {&MotorChannel::speed_rad_s, -1.5e5, "synthetic: expected rotor speeds within +-100000 rad/s, found -150000 at sample "},
+           {&MotorChannel::throttle, 1e308, "synthetic: expected throttles within [-1, 2], found 1e+308 at sample "},
+           {&MotorChannel::throttle, -3.0, "synthetic: expected throttles within [-1, 2], found -3 at sample "}}) {
+    MotorChannel glitch = log;
+    (glitch.*values)[k] = value;
+    try {
+      (void)IdentifyMotor({glitch});
+      ADD_FAILURE() << "expected std::invalid_argument for " << value;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), expected + std::to_string(k)) << e.what();
+    }
+  }
+  MotorChannel edge = log;  // the limits themselves are samples
+  edge.speed_rad_s[k] = 1e5;
+  edge.throttle[k] = 2.0;
+  edge.throttle[k + 1] = -1.0;
+  EXPECT_NO_THROW((void)DetectMotorSteps({edge}, {}));
 }
 
 TEST(MotorIdentification, EveryStepExcludedGivesNoJointFitAndSaysWhy) {
