@@ -13,6 +13,7 @@
 #include "io/logs/log_file.hpp"
 #include "io/motor_log.hpp"
 #include "io/number_text.hpp"
+#include "optimize/motor_steps.hpp"
 
 namespace quadtune {
 namespace {
@@ -65,7 +66,39 @@ struct Signals {
   std::array<std::vector<double>, 4> throttle;
 };
 
-VehicleLogRead ToRead(Signals&& s) {
+// Beyond what any quadrotor's sensors and motors give (MEMS gyros saturate at 35-70 rad/s, accelerometers at
+// 16-32 g): a glitch or a wrong unit, refused here with its sample rather than fitted.
+constexpr double kMaxBodyRateRadS = 1e3;
+constexpr double kMaxSpecificForceMS2 = 1e4;
+
+void CheckPhysical(const std::filesystem::path& path, const Signals& s) {
+  auto fail = [&](std::size_t k, const std::string& what, const std::string& expected, double found) {
+    throw InputError(path.string() + ": sample " + std::to_string(k + 1) + " (t = " + ShortestText(s.time_s[k]) +
+                     " s): " + what + ": expected " + expected + ", found " + ShortestText(found));
+  };
+  for (std::size_t k = 0; k < s.time_s.size(); ++k) {
+    if (s.gyro[k].cwiseAbs().maxCoeff() > kMaxBodyRateRadS) {
+      fail(k, "gyro", "|rate| <= " + ShortestText(kMaxBodyRateRadS) + " rad/s", s.gyro[k].cwiseAbs().maxCoeff());
+    }
+    if (!s.accel.empty() && s.accel[k].cwiseAbs().maxCoeff() > kMaxSpecificForceMS2) {
+      fail(k, "accelerometer", "|a| <= " + ShortestText(kMaxSpecificForceMS2) + " m/s^2", s.accel[k].cwiseAbs().maxCoeff());
+    }
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double speed = s.speed[k][static_cast<Eigen::Index>(i)];
+      if (std::abs(speed) > kMaxRotorSpeedRadS) {
+        fail(k, "rotor speed " + std::to_string(i), "|speed| <= " + ShortestText(kMaxRotorSpeedRadS) + " rad/s", speed);
+      }
+      if (!s.throttle[i].empty() && !(s.throttle[i][k] >= kMinThrottle && s.throttle[i][k] <= kMaxThrottle)) {
+        fail(k, "motor " + std::to_string(i) + " command", "a throttle in [" + ShortestText(kMinThrottle) + ", " +
+                                                              ShortestText(kMaxThrottle) + "] after the unit mapping",
+             s.throttle[i][k]);
+      }
+    }
+  }
+}
+
+VehicleLogRead ToRead(const std::filesystem::path& path, Signals&& s) {
+  CheckPhysical(path, s);
   VehicleLogRead read;
   read.log.time_s = std::move(s.time_s);
   read.log.gyro_B_rad_s = std::move(s.gyro);
@@ -347,7 +380,7 @@ VehicleLogRead ReadCsvVehicleLog(const std::filesystem::path& path, const logs::
   const std::optional<CsvAxes> accel = CsvAccelerometer(path, topic, summary, notes);
   const CsvMotors motors = CsvMotorColumns(path, topic, summary, request, notes);
   CheckUniform(path, time);
-  VehicleLogRead read = ToRead(CsvSignals(path, time, gyro, accel, motors, notes));
+  VehicleLogRead read = ToRead(path, CsvSignals(path, time, gyro, accel, motors, notes));
   read.source = CsvSource(time, gyro, accel, motors);
   read.notes = std::move(notes);
   return read;
@@ -589,7 +622,7 @@ VehicleLogRead ReadBinaryVehicleLog(const std::filesystem::path& path, LogFormat
   b.motors = QuadMotors(path, found);
   b.command_unit = ThrottleUnit(found, b.motors, notes);
   const Timeline timeline = CommonTimeline(path, SignalsOf(b), interval_s);
-  VehicleLogRead read = ToRead(Resampled(path, b, timeline, notes));
+  VehicleLogRead read = ToRead(path, Resampled(path, b, timeline, notes));
   NoteResampling(b, timeline, notes);
   read.source = BinarySource(format, b, found);
   read.notes = std::move(notes);

@@ -229,6 +229,29 @@ TEST(LogVehicle, AnEmptyCellIsRefusedNamingItsRowAndColumn) {
   EXPECT_NE(what.find("data row 3 (t = 0.004 s): omega1_rad_s: expected a finite number"), std::string::npos) << what;
 }
 
+// A sample beyond what any quadrotor's sensors and motors give (a glitch, a wrong unit) is refused with its
+// sample and time, in every signal; before, a 1e308 rotor speed or command gave an airframe or a message about
+// something else.
+TEST(LogVehicle, AbsurdSamplesAreRefusedWithTheirSample) {
+  ScratchDir dir;
+  const struct {
+    const char* cell;     // in row 3 (t = 0.004 s) of the extract
+    const char* replace;
+    const char* expected;
+  } cases[] = {{",1100,", ",1e308,", "sample 3 (t = 0.004 s): rotor speed 1: expected |speed| <= 1e+05 rad/s, found 1e+308"},
+               {",400,", ",1e308,", "sample 3 (t = 0.004 s): motor 2 command: expected a throttle in [-1, 2]"},
+               {",0.2,", ",-1e308,", "sample 3 (t = 0.004 s): gyro: expected |rate| <= 1000 rad/s, found 1e+308"},
+               {",-0.4,", ",5e4,", "sample 3 (t = 0.004 s): accelerometer: expected |a| <= 10000 m/s^2, found 50000"}};
+  for (const auto& c : cases) {
+    std::string csv = Extract(kExtractHeader, 10);
+    const std::size_t row3 = csv.find("0.004,");
+    csv.replace(csv.find(c.cell, row3), std::string(c.cell).size(), c.replace);
+    const std::string what = ErrorOf(WriteFile(dir / "absurd.csv", csv));
+    EXPECT_NE(what.find(c.expected), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
 TEST(LogVehicle, FewerThanFourMotorsAreRefused) {
   ScratchDir dir;
   std::string csv = "time_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,motor0_dshot,motor1_dshot,motor2_dshot,"
