@@ -160,8 +160,9 @@ std::string ExportHelp() {
        "velocity_pid.thrust_form than the target's (px4, ardupilot; paper_eq20 for c) are exported with a warning\n"
        "(stderr and header) saying by how much the flown step response will differ; retune in the target's form.\n\n"
        "Exit codes: 0 ok; 1 bad input (one line on stderr naming the file: gains for another controller family,\n"
-       "values outside the firmware's documented ranges without --clamp, a malformed --current file, an airframe\n"
-       "quantity missing); 2 usage. Outputs appear only when complete and never replace a file without --force.\n\n"
+       "values outside the firmware's documented ranges without --clamp, a malformed --current file or one with a\n"
+       "value the firmware cannot hold, an airframe quantity missing); 2 usage. Outputs appear only when complete\n"
+       "and never replace a file without --force.\n\n"
        "Examples:\n"
        "  quadtune export --gains configs/gains/cascade_px4_x500.yaml --airframe configs/airframes/px4_x500.yaml \\\n"
        "                  --format px4 --out x500.params\n"
@@ -286,6 +287,7 @@ int RunExport(const std::vector<std::string>& args, std::ostream& out, std::ostr
     if (format == "ardupilot" && !dataflash) current = ReadArduPilotCurrent(*current_path);
     if (format == "betaflight") current = ReadBetaflightCurrent(*current_path, profile);
     if (format == "c") current = ReadCCurrent(*current_path);
+    CheckCurrentValues(e.plan, *current);
     if (format == "px4" && current->vehicle_id) {
       if (!vm.count("vehicle-id")) {
         px4.vehicle_id = *current->vehicle_id;

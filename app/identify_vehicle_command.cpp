@@ -20,6 +20,7 @@
 #include "io/json_writer.hpp"
 #include "io/log_vehicle.hpp"
 #include "io/output_file.hpp"
+#include "io/yaml_reader.hpp"
 #include "optimize/motor_identification.hpp"
 #include "optimize/motor_residuals.hpp"
 #include "optimize/vehicle_airframe.hpp"
@@ -367,6 +368,9 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
   const bool json = vm["json"].as<bool>(), force = vm["force"].as<bool>();
   std::ostream& text = json ? err : out;
   if (vm["no-plots"].as<bool>() && !vm.count("out")) throw UsageError("--no-plots: expected --out beside it");
+  if (const std::string name = vm["name"].as<std::string>(); !IsPlainName(name)) {
+    throw UsageError("--name: expected " + PlainNameExpected("it names the airframe") + ", found " + Quoted(name));
+  }
   for (const char* key : {"mass", "arm-length"}) {
     if (vm.count(key) && !(vm[key].as<double>() > 0.0 && std::isfinite(vm[key].as<double>()))) {
       throw UsageError(std::string("--") + key + ": expected a positive number, found " + Format("%g", vm[key].as<double>()));

@@ -17,6 +17,7 @@
 #include "app/command_line.hpp"
 #include "io/checkpoint.hpp"
 #include "app/cli.hpp"
+#include "core/format.hpp"
 #include "io/config_paths.hpp"
 #include "io/gains_file.hpp"
 #include "io/input_error.hpp"
@@ -286,10 +287,7 @@ Flown Fly(const Problem& problem, const ControllerParams& params, const Scenario
 }
 
 std::string CostChange(double from, double to) {
-  char buffer[96];
-  const double change = from != 0.0 ? 100.0 * (to - from) / std::fabs(from) : 0.0;
-  std::snprintf(buffer, sizeof buffer, "%.6g -> %.6g (%+.1f %%)", from, to, change);
-  return buffer;
+  return Format("%.6g -> %.6g (%s)", from, to, PercentChange(from, to).c_str());
 }
 
 std::string StageText(const TunerOptions& o) {

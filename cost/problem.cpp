@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/format.hpp"
 #include "core/random.hpp"
 
 namespace quadtune {
@@ -20,10 +21,16 @@ void Problem::Validate() const {
   if (scenarios.empty()) throw std::invalid_argument("scenarios: expected at least one scenario");
   for (const ScenarioTerm& term : scenarios) {
     term.scenario.Validate();
-    if (!(term.weight >= 0.0 && std::isfinite(term.weight))) {
-      throw std::invalid_argument("scenarios." + term.scenario.name + ".weight: expected a value >= 0, found " +
-                                  std::to_string(term.weight));
+    if (!(term.weight >= 0.0 && term.weight <= kMaxScenarioWeight)) {
+      throw std::invalid_argument("scenarios." + term.scenario.name + ".weight: expected a weight from 0 to " +
+                                  Format("%g", kMaxScenarioWeight) +
+                                  " (only ratios matter; far larger ones overflow the cost), found " +
+                                  Format("%g", term.weight));
     }
+  }
+  if (std::none_of(scenarios.begin(), scenarios.end(), [](const ScenarioTerm& term) { return term.weight > 0.0; })) {
+    throw std::invalid_argument(
+        "scenarios: expected a scenario with a weight above 0 (all weights 0 make every cost 0), found all 0");
   }
   const std::vector<ParameterInfo> space = SpaceOf(initial);
   auto known = [&](const std::string& parameter) {

@@ -18,8 +18,11 @@ namespace quadtune {
 
 struct ScenarioTerm {
   Scenario scenario;
-  double weight = 1.0;
+  double weight = 1.0;  ///< 0..kMaxScenarioWeight
 };
+/// Only the ratios of the weights matter; far larger ones would overflow the cost (a crash costs up to
+/// 2·kDivergencePenalty per run before weighting, cost/objective.hpp). Problem::Validate also refuses all 0.
+inline constexpr double kMaxScenarioWeight = 1e6;
 
 /// Robustness spread: the plant of every scenario is also flown with `samples` perturbed airframes
 /// (the controller keeps the nominal model). Each quantity is scaled by (1 + δ), δ uniform in

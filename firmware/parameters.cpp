@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "io/input_error.hpp"
 #include "io/manifest.hpp"
+#include "io/number_text.hpp"
 #include "io/logs/log_file.hpp"
 
 namespace quadtune {
@@ -91,6 +94,26 @@ const CurrentParameter* CurrentFile::Find(const std::string& name) const {
   return it == index.end() ? nullptr : &parameters[it->second];
 }
 
+void CheckCurrentValues(const ExportPlan& plan, const CurrentFile& current) {
+  constexpr double kFloat32Max = std::numeric_limits<float>::max();
+  constexpr double kInt32Min = std::numeric_limits<std::int32_t>::min();
+  constexpr double kInt32Max = std::numeric_limits<std::int32_t>::max();
+  for (const FirmwareParameter& p : plan.parameters) {
+    const CurrentParameter* c = current.Find(p.name);
+    if (c == nullptr) continue;
+    const bool is_int = p.type == ParameterType::kInt;
+    const bool held = is_int ? c->value >= kInt32Min && c->value <= kInt32Max && c->value == std::round(c->value)
+                             : std::abs(c->value) <= kFloat32Max;
+    if (held) continue;
+    throw MakeInputError(current.path, c->line, p.name,
+                         is_int
+                             ? "a current value an int32 parameter holds (a whole number from " +
+                                   ShortestText(kInt32Min) + " to " + ShortestText(kInt32Max) + ")"
+                             : "a current value a float32 parameter holds (|x| <= " + ShortestText(kFloat32Max) + ")",
+                         ShortestText(c->value));
+  }
+}
+
 std::vector<DiffRow> Diff(const ExportPlan& plan, const CurrentFile& current) {
   std::vector<DiffRow> rows;
   for (const FirmwareParameter& p : plan.parameters) {
@@ -105,10 +128,12 @@ std::vector<DiffRow> Diff(const ExportPlan& plan, const CurrentFile& current) {
       const double delta = next - stored;
       if (stored != 0.0) {
         row.change_fraction = delta / std::abs(stored);
+        // No percentage for a change from a value the float32 cannot hold (inf/inf) or one that overflows.
+        if (!std::isfinite(100.0 * row.change_fraction)) row.change_fraction = NAN;
       } else {
         row.change_fraction = delta == 0.0 ? 0.0 : (delta > 0 ? INFINITY : -INFINITY);
       }
-      row.large = std::abs(row.change_fraction) > kLargeChange;
+      row.large = !(std::abs(row.change_fraction) <= kLargeChange);
     }
     rows.push_back(row);
   }
@@ -139,6 +164,8 @@ std::string DiffText(const std::vector<DiffRow>& rows, const std::filesystem::pa
       ++changed;
       if (std::isinf(r.change_fraction)) {
         out << "from 0";
+      } else if (std::isnan(r.change_fraction)) {
+        out << "changed";
       } else {
         char buffer[32];
         std::snprintf(buffer, sizeof buffer, "%+.1f %%", 100.0 * r.change_fraction);

@@ -70,13 +70,20 @@ struct CurrentFile {
   [[nodiscard]] const CurrentParameter* Find(const std::string& name) const;
 };
 
+/// Throws InputError naming the file, the line and the parameter for the first current value of an
+/// exported parameter that the firmware cannot hold (it could not have been saved from a vehicle, and
+/// the rollback file would write it back): a float32 parameter's beyond ±3.4e38 or not finite, an
+/// integer parameter's not a whole int32.
+void CheckCurrentValues(const ExportPlan& plan, const CurrentFile& current);
+
 /// One row of the diff between the current and the new values.
 struct DiffRow {
   std::string name;
   std::optional<double> current = std::nullopt;  ///< absent: not in the current file
   double next = 0.0;
-  double change_fraction = 0.0;   ///< (new − current)/|current|; inf when current = 0 ≠ new
-  bool large = false;             ///< |change| > 30 %: apply in stages
+  double change_fraction = 0.0;  ///< (new − current)/|current|; ±inf when current = 0 ≠ new; NaN when
+                                 ///< it has no percentage (it overflows: "changed")
+  bool large = false;            ///< |change| > 30 % (or no percentage): apply in stages
 };
 inline constexpr double kLargeChange = 0.30;
 std::vector<DiffRow> Diff(const ExportPlan& plan, const CurrentFile& current);

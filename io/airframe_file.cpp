@@ -1,6 +1,5 @@
 #include "io/airframe_file.hpp"
 
-#include <cctype>
 #include <optional>
 
 #include <yaml-cpp/yaml.h>
@@ -13,14 +12,6 @@
 
 namespace quadtune {
 namespace {
-
-bool IsFileNameSafe(const std::string& name) {
-  if (name.empty()) return false;
-  for (const char c : name) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
-  }
-  return true;
-}
 
 int SpinFromText(YamlMap& rotor) {
   const std::string spin = rotor.Text("spin", "cw or ccw (seen from above)");
@@ -57,10 +48,7 @@ AirframeFile ReadAirframeFile(const std::filesystem::path& path) {
   AirframeFile file;
   Airframe& a = file.airframe;
   a.name = root.Text("name", "an airframe name");
-  if (!IsFileNameSafe(a.name)) {
-    root.Fail("name", "a name of letters, digits, '_', '-' or '.' (it names the bundled gains files)",
-              Quoted(a.name));
-  }
+  if (!IsPlainName(a.name)) root.Fail("name", PlainNameExpected("it names the bundled gains files"), Quoted(a.name));
   file.description = root.OptionalText("description", "a text").value_or("");
   a.mass_kg = root.Number("mass_kg", "kg");
   a.gravity_m_s2 = root.Number("gravity_m_s2", "m/s^2");

@@ -1,5 +1,5 @@
 // Airframe YAML files (configs/airframes/*.yaml): load with full checking, save in the same schema.
-//   name, description?, mass_kg, gravity_m_s2, inertia_kg_m2: {x, y, z},
+//   name (letters, digits, . _ - in ASCII), description?, mass_kg, gravity_m_s2, inertia_kg_m2: {x, y, z},
 //   inertia_ci95_kg_m2?: {x: [lo, hi], y: [lo, hi], z: [lo, hi]} (all three when given),
 //   thrust_coefficient_N_per_rad2_s2, thrust_coefficient_ci95_N_per_rad2_s2?: [lo, hi],
 //   torque_coefficient_Nm_per_rad2_s2, torque_coefficient_ci95_Nm_per_rad2_s2?: [lo, hi], rotor_inertia_kg_m2,

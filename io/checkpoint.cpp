@@ -1,6 +1,7 @@
 #include "io/checkpoint.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -73,14 +74,29 @@ Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string&
       }
       std::vector<double> x(n);
       StoredEvaluation stored;
-      for (std::size_t i = 0; i < cells.size(); ++i) {
+      int column = 1;  // 1-based character column of the cell's start
+      for (std::size_t i = 0; i < cells.size(); column += static_cast<int>(cells[i].size()) + 1, ++i) {
         const std::optional<double> v = ParseStored(cells[i]);
-        if (!v) throw MakeInputError(path_, number, "", "a number in every cell", Quoted(cells[i]));
+        if (!v) throw MakeCellError(path_, number, column, "", "a number in every cell", Quoted(cells[i]));
+        // Only what an evaluation writes, since the search takes a row as it is: a finite point, a finite
+        // cost (the objective's is finite for every point, a crash's included: cost/objective.hpp) and
+        // constraint values that are finite or -inf (a limit that is off).
+        const std::string found = Quoted(cells[i]);
         if (i < n) {
+          if (!std::isfinite(*v)) {
+            throw MakeCellError(path_, number, column, names[i], "a finite parameter value", found);
+          }
           x[i] = *v;
         } else if (i == n) {
+          if (!std::isfinite(*v)) {
+            throw MakeCellError(path_, number, column, "cost", "a finite cost (every evaluation has one)", found);
+          }
           stored.cost = *v;
         } else {
+          if (!(*v < INFINITY)) {
+            throw MakeCellError(path_, number, column, "g", "a finite constraint value or -inf (a limit that is off)",
+                                found);
+          }
           stored.constraints.push_back(*v);
         }
       }

@@ -24,8 +24,10 @@ class Checkpoint {
  public:
   enum class Mode { kCreate, kResume };
   /// kCreate starts `path` afresh (replacing a file there). kResume reads it first: it must be a
-  /// checkpoint with the same `fingerprint` and parameter names (else InputError naming FILE:LINE);
-  /// an incomplete last row (a run killed mid-write) is dropped. Then new evaluations are appended.
+  /// checkpoint with the same `fingerprint` and parameter names (else InputError naming FILE:LINE),
+  /// whose rows hold only what an evaluation writes (finite parameters and cost; constraint values
+  /// finite or -inf: else InputError naming FILE:LINE:COLUMN); an incomplete last row (a run killed
+  /// mid-write) is dropped. Then new evaluations are appended.
   Checkpoint(std::filesystem::path path, Mode mode, const std::string& fingerprint,
              const std::vector<std::string>& parameter_names);
 

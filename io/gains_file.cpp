@@ -160,7 +160,13 @@ GainsFile ReadGainsFile(const std::filesystem::path& path, std::string_view expe
   if (expected_family != "any" && family != expected_family) {
     root.Fail("controller", "a gains file for " + std::string(expected_family), "one for " + family);
   }
-  file.airframe = root.OptionalText("airframe", "an airframe name").value_or("");
+  if (const auto airframe_name = root.OptionalText("airframe", "an airframe name")) {
+    if (!IsPlainName(*airframe_name)) {
+      root.Fail("airframe", PlainNameExpected("the name of the airframe the gains were made for"),
+                Quoted(*airframe_name));
+    }
+    file.airframe = *airframe_name;
+  }
   file.description = root.OptionalText("description", "a text").value_or("");
   file.params = DefaultParams(family);
   std::visit(

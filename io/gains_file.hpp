@@ -1,5 +1,5 @@
 // Gains YAML files (configs/gains/<family>_<airframe>.yaml):
-//   controller: pid|cascade|dclipid, airframe?: <name>, description?: <text>,
+//   controller: pid|cascade|dclipid, airframe?: <name: letters, digits, . _ ->, description?: <text>,
 //   then every field of that family's parameter struct, as its VisitFields lists them, with dotted keys
 //   as nested maps ("velocity_pid.x.kp" → velocity_pid: {x: {kp: …}}) and values in file units
 //   (value · FieldInfo::file_scale: degrees for keys ending in _deg). DCLIPID adds

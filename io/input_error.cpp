@@ -26,10 +26,19 @@ std::string Quoted(std::string_view text, std::size_t max_chars) {
 
 InputError MakeInputError(const std::filesystem::path& file, int line, std::string_view key,
                           std::string_view expected, std::string_view found) {
+  return MakeCellError(file, line, 0, key, expected, found);
+}
+
+InputError MakeCellError(const std::filesystem::path& file, int line, int column, std::string_view key,
+                         std::string_view expected, std::string_view found) {
   std::string msg = file.string();
   if (line > 0) {
     msg += ':';
     msg += std::to_string(line);
+    if (column > 0) {
+      msg += ':';
+      msg += std::to_string(column);
+    }
   }
   msg += ": ";
   if (!key.empty()) {

@@ -26,6 +26,10 @@ class UsageError : public std::runtime_error {
 /// key leaves it out.
 InputError MakeInputError(const std::filesystem::path& file, int line, std::string_view key,
                           std::string_view expected, std::string_view found);
+/// The same at a cell of a CSV file: "FILE:LINE:COLUMN: KEY: expected EXPECTED, found FOUND" (1-based
+/// `column`, the cell's first character or its number as the reader counts them).
+InputError MakeCellError(const std::filesystem::path& file, int line, int column, std::string_view key,
+                         std::string_view expected, std::string_view found);
 
 /// `text` with line breaks and tabs turned into spaces (messages must stay on one line).
 std::string OneLine(std::string_view text);

@@ -1,5 +1,6 @@
 // A minimal JSON writer for --json output: one compact object, keys in the order written,
-// non-finite numbers as null.
+// non-finite numbers as null, strings as valid UTF-8 whatever bytes they were given (each maximal
+// ill-formed subsequence → U+FFFD, as Unicode recommends) with control characters escaped.
 #pragma once
 
 #include <cstdint>
@@ -41,7 +42,7 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
-/// `text` as a JSON string literal, quotes included.
+/// `text` as a JSON string literal, quotes included: valid UTF-8, bytes that are not → U+FFFD.
 std::string JsonQuoted(std::string_view text);
 
 }  // namespace quadtune

@@ -204,8 +204,8 @@ std::optional<double> Cell(const Table& t, const Row& row, int column) {
   if (text.empty()) return std::nullopt;
   const std::optional<double> value = ParseNumber(text);
   if (!value) {
-    throw InputError(t.path.string() + ":" + std::to_string(row.line) + ":" + std::to_string(column + 1) +
-                     ": column " + Quoted(t.header[column], 48) + ": expected a number, found " + Quoted(text));
+    throw MakeCellError(t.path, row.line, column + 1, "column " + Quoted(t.header[column], 48), "a number",
+                        Quoted(text));
   }
   return value;
 }
@@ -472,10 +472,9 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
     }
     const double seconds = *tv * time_scale;
     if (seconds < previous) {
-      throw InputError(path.string() + ":" + std::to_string(row.line) + ":" + std::to_string(time + 1) + ": column " +
-                       Quoted(t.header[time], 48) + ": expected time that never goes back, found " +
-                       ShortestText(*tv) + " after " + ShortestText(previous / time_scale) + " (line " +
-                       std::to_string(previous_line) + ")");
+      throw MakeCellError(path, row.line, time + 1, "column " + Quoted(t.header[time], 48), "time that never goes back",
+                          ShortestText(*tv) + " after " + ShortestText(previous / time_scale) + " (line " +
+                              std::to_string(previous_line) + ")");
     }
     previous = seconds;
     previous_line = row.line;

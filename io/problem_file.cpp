@@ -302,10 +302,7 @@ std::vector<ScenarioTerm> ReadScenarios(YamlMap& root, const YAML::Node& raw) {
                Quoted(s.name) + " again (scenarios[" + std::to_string(j) + "])");
       }
     }
-    if (const auto w = m.OptionalNumber("weight", "")) {
-      if (!(*w >= 0.0 && std::isfinite(*w))) m.Fail("weight", "a weight >= 0", ShortestText(*w));
-      term.weight = *w;
-    }
+    if (const auto w = m.OptionalNumber("weight", "")) term.weight = *w;  // checked by Problem::Validate
     if (const auto d = OptionalNumberIn(m, "duration_s", "s", 0.0, 3600.0, true)) s.duration_s = *d;
     if (const auto start = OptionalVector3(m, "start_m", "m")) s.start_W_m = *start;
     if (s.kind != ScenarioKind::kHover) {
@@ -513,7 +510,7 @@ TunerOptions ReadOptimizer(YamlMap& root) {
     const std::string& name = scenarios[i].scenario.name;
     const std::string index = "scenarios[" + std::to_string(i) + "]";
     if (key == "scenario " + name) key = index;  // Scenario::Validate: "scenario NAME: field: …"
-    if (key.starts_with("scenarios." + name + ".")) key = index + key.substr(11 + name.size());
+    if (key.starts_with("scenarios." + name + ".")) key = index + key.substr(10 + name.size());  // ".field"
   }
   if (!key.empty()) key = prefix + key;
   std::string located = c.path.string();
@@ -582,9 +579,8 @@ ProblemFile ReadProblemFile(const std::filesystem::path& path) {
   file.path = path;
   Problem& problem = file.problem;
   problem.name = root.Text("name", "a problem name");
-  if (problem.name.empty() || problem.name.find_first_of(" \t/\\") != std::string::npos || problem.name == "." ||
-      problem.name == "..") {
-    root.Fail("name", "a name of letters, digits, '.', '_' or '-' (it names the output folder)", Quoted(problem.name));
+  if (!IsPlainName(problem.name)) {
+    root.Fail("name", PlainNameExpected("it names the output folder"), Quoted(problem.name));
   }
   file.description = root.OptionalText("description", "a text").value_or("");
   const std::filesystem::path base = path.parent_path();

@@ -1,6 +1,6 @@
 // Problem YAML files (configs/problems/*.yaml): what `quadtune tune` (and `compare`) tunes, judged by
 // what, searched how. Paths are relative to the problem file.
-//   name: <letters, digits, . _ ->            description?: <text>
+//   name: <letters, digits, . _ - in ASCII>   description?: <text>
 //   airframe: A.yaml                          gains: G.yaml (the start; untuned fields keep its values)
 //   controller?: pid|cascade|dclipid          (then the gains file must be for that family)
 //   tune?: [parameter, …]                     (default: every tunable parameter of the family)

@@ -162,14 +162,12 @@ CommandLog ReadCommandCsv(const std::filesystem::path& path) {
       const Cell& cell = cells[index[w]];
       const std::optional<double> value = ParseNumber(cell.text);
       if (!value) {
-        throw InputError(path.string() + ":" + std::to_string(number) + ":" + std::to_string(cell.column) + ": " +
-                         wanted[w] + ": expected a number, found " +
-                         (cell.text.empty() ? std::string("an empty cell") : Quoted(cell.text)));
+        throw MakeCellError(path, number, cell.column, wanted[w], "a number",
+                            cell.text.empty() ? std::string("an empty cell") : Quoted(cell.text));
       }
       values[w] = *value;
       if (throttle && w > 0 && !(*value >= 0.0 && *value <= 1.0)) {
-        throw InputError(path.string() + ":" + std::to_string(number) + ":" + std::to_string(cell.column) + ": " +
-                         wanted[w] + ": expected a normalised throttle in [0, 1], found " + Quoted(cell.text));
+        throw MakeCellError(path, number, cell.column, wanted[w], "a normalised throttle in [0, 1]", Quoted(cell.text));
       }
     }
     times.push_back(values[0]);

@@ -96,4 +96,10 @@ std::size_t Distance(std::string_view a, std::string_view b);
 /// A short description of a node's kind for "found …": "a map", "a list", "'text'", "nothing".
 std::string DescribeNode(const YAML::Node& node);
 
+/// Whether `name` can name a file or a folder as it is: ASCII letters, digits, '.', '_' and '-' only
+/// (whatever the locale), not empty, not "." or "..". The rule of the problem and airframe `name`s.
+bool IsPlainName(std::string_view name);
+/// The expected part of the message refusing a name that is not plain; `use` says what it names.
+std::string PlainNameExpected(std::string_view use);
+
 }  // namespace quadtune

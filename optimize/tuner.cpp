@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/format.hpp"
+
 namespace quadtune {
 namespace {
 
@@ -312,9 +314,8 @@ std::string TunerSummary::BriefReport() const {
   stage("global", global);
   stage("local ", local);
   char line[256];
-  const double change = initial_cost != 0.0 ? 100.0 * (best_cost - initial_cost) / std::fabs(initial_cost) : 0.0;
-  std::snprintf(line, sizeof line, "cost %.6g -> %.6g (%+.1f %%), %d evaluations, %.1f s\n", initial_cost, best_cost,
-                change, evaluations, wall_time_s);
+  std::snprintf(line, sizeof line, "cost %.6g -> %.6g (%s), %d evaluations, %.1f s\n", initial_cost, best_cost,
+                PercentChange(initial_cost, best_cost).c_str(), evaluations, wall_time_s);
   out << line;
   return out.str();
 }

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "report/compare_report.hpp"
+#include "core/format.hpp"
 #include "io/gains_file.hpp"
 #include "io/json_writer.hpp"
 #include "io/number_text.hpp"
@@ -43,11 +44,9 @@ std::string Shown(double value) {
 
 // "−43.1 %" (relative change), or "" where it means nothing.
 std::string Change(const MetricRow& r) {
-  if (!std::isfinite(r.initial) || !std::isfinite(r.tuned) || r.initial == r.tuned) return r.initial == r.tuned ? "=" : "";
-  if (r.initial == 0.0) return "";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%+.1f %%", 100.0 * (r.tuned - r.initial) / std::fabs(r.initial));
-  return buffer;
+  if (r.initial == r.tuned) return "=";
+  const std::string change = PercentChange(r.initial, r.tuned);
+  return change == "-" ? "" : change;
 }
 
 void JsonStage(JsonWriter& j, const char* key, const StageSummary& s, const StageOptions& o, bool enabled) {

@@ -19,6 +19,7 @@ namespace {
 
 using test::Cli;
 using test::ReadFile;
+using test::Replace;
 using test::ScratchDir;
 using test::WriteFile;
 
@@ -104,6 +105,62 @@ TEST(ExportCurrent, ChangesFromZeroAreFlagged) {
   EXPECT_FALSE(rows[2].large);  // +29 %
   EXPECT_TRUE(rows[3].large);   // +31 %
   EXPECT_NE(DiffText(rows, "v.params", "PX4").find("from 0  > 30 %: apply in stages"), std::string::npos);
+}
+
+TEST(ExportCurrent, AChangeWithoutAPercentageIsStillAChange) {
+  ExportPlan plan;
+  plan.parameters.push_back({.name = "A", .value = 0.2});
+  plan.parameters.push_back({.name = "B", .value = 5.0, .type = ParameterType::kInt});
+  CurrentFile current;
+  current.Add("A", 1e308, 1);   // float32 inf: the change is inf/inf
+  current.Add("B", 1e-310, 2);  // 5/1e-310 overflows: not a change from 0
+  const std::vector<DiffRow> rows = Diff(plan, current);
+  EXPECT_TRUE(rows[0].large);
+  EXPECT_TRUE(rows[1].large);
+  const std::string text = DiffText(rows, "v.params", "PX4");
+  auto change = [&](const std::string& name) {  // the row's text after its "new" column
+    const std::size_t at = text.find("\n  " + name + " ");
+    return at == std::string::npos ? std::string() : text.substr(at + 37, text.find('\n', at + 1) - at - 37);
+  };
+  EXPECT_EQ(change("A"), "changed  > 30 %: apply in stages") << text;  // was "-nan %", not flagged
+  EXPECT_EQ(change("B"), "changed  > 30 %: apply in stages") << text;  // was "from 0"
+  EXPECT_NE(text.find("2 of 2 parameters change, 2 by more than 30 %"), std::string::npos) << text;
+}
+
+TEST(ExportCurrent, CurrentValuesTheFirmwareCannotHoldAreRefused) {
+  ScratchDir dir;
+  const std::string out = (dir / "tuned.params").string();
+  struct Case {
+    std::string from, to, expected;
+  };
+  const Case cases[] = {
+      {"MC_ROLLRATE_P\t0.150000005960464478", "MC_ROLLRATE_P\t1e308",
+       "MC_ROLLRATE_P: expected a current value a float32 parameter holds (|x| <= 3.4028234663852886e+38), found "
+       "1e+308"},
+      {"MC_ROLL_P\t6.500000000000000000", "MC_ROLL_P\t-3.5e38",
+       "MC_ROLL_P: expected a current value a float32 parameter holds (|x| <= 3.4028234663852886e+38), found -3.5e+38"},
+  };
+  for (const Case& c : cases) {
+    const std::string text = Replace(kSavedPx4, c.from, c.to);
+    const std::string current = WriteFile(dir / "saved.params", text).string();
+    const auto run = Cli({"export", "--gains", kCascade, "--airframe", kPaper, "--format", "px4", "--clamp",
+                          "--current", current, "--out", out});
+    EXPECT_EQ(run.code, kExitBadInput) << run.out;
+    EXPECT_EQ(run.err, current + ":" + std::to_string(test::LineContaining(text, c.to)) + ": " + c.expected + "\n");
+    EXPECT_EQ(dir.Entries(), std::vector<std::string>{"saved.params"});  // no output, no rollback
+  }
+  // An integer parameter (PX4 type 6 in a .params row; any value on a param set line) must be a whole int32.
+  const std::string set_lines = "param set MPC_ACC_DECOUPLE 0.5\nparam set MC_ROLLRATE_P 0.15\n";
+  const std::string current = WriteFile(dir / "saved.params", set_lines).string();
+  const auto run = Cli({"export", "--gains", kCascade, "--airframe", kPaper, "--format", "px4", "--clamp", "--current",
+                        current, "--out", out});
+  EXPECT_EQ(run.code, kExitBadInput) << run.out;
+  EXPECT_EQ(run.err, current + ":1: MPC_ACC_DECOUPLE: expected a current value an int32 parameter holds (a whole "
+                               "number from -2147483648 to 2147483647), found 0.5\n");
+  WriteFile(dir / "saved.params", Replace(set_lines, "0.5", "1"));
+  EXPECT_EQ(Cli({"export", "--gains", kCascade, "--airframe", kPaper, "--format", "px4", "--clamp", "--current",
+                 current, "--out", out}).code,
+            kExitOk);
 }
 
 TEST(ExportCurrent, ArduPilotReadsMissionPlannerMavproxyAndQgcFiles) {

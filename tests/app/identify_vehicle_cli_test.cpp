@@ -167,6 +167,14 @@ TEST(IdentifyVehicleCli, UsageAndInputErrorsAreOneLineWithTheirExitCode) {
   EXPECT_EQ(mass.code, kExitUsage);
   EXPECT_NE(mass.err.find("--mass: expected a positive number"), std::string::npos) << mass.err;
   EXPECT_EQ(Cli({"identify", "--vehicle", "--log", "x.csv", "--horizon", "0"}).code, kExitUsage);
+  // The airframe's name must be one its file can be read back with (io/yaml_reader.hpp IsPlainName).
+  for (const char* name : {"my frame", "caf\xC3\xA9", "bad\xFF", ".."}) {
+    const auto named = Cli({"identify", "--vehicle", "--log", "x.csv", "--name", name});
+    EXPECT_EQ(named.code, kExitUsage) << name;
+    EXPECT_NE(named.err.find("--name: expected a name of letters, digits, '.', '_' or '-' in ASCII"), std::string::npos)
+        << named.err;
+    EXPECT_EQ(test::CountLines(named.err), 1) << named.err;
+  }
   const auto absent = Cli({"identify", "--vehicle", "--log", (dir / "absent.csv").string()});
   EXPECT_EQ(absent.code, kExitBadInput);
   EXPECT_NE(absent.err.find("absent.csv"), std::string::npos) << absent.err;

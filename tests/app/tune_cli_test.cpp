@@ -99,7 +99,8 @@ TEST(TuneCli, BadProblemFilesGiveOneLineNamingFileAndKey) {
       {"bounds: {}", "bounds: {hsic.k1: [2.5, 1.5]}", ": bounds.hsic.k1: expected [lower, upper] with lower <= upper"},
       {"algorithm: GN_DIRECT_L", "algorithm: GN_DIRECTISSIMO", ": optimizer.global.algorithm: expected one of"},
       {"max_evaluations: 400", "max_evaluations: 0", ": optimizer.local.max_evaluations: expected an evaluation budget"},
-      {"{name: sine, weight: 1.0", "{name: sine, weight: -2", ": scenarios[1].weight: expected a weight >= 0"},
+      {"{name: sine, weight: 1.0", "{name: sine, weight: -2",
+       ": scenarios[1].weight: expected a weight from 0 to 1e+06"},
       {"{name: step,", "{name: hop,", ": scenarios[0].name: expected step, sine, waypoint or wind-hover"},
       {"  - hsic.k1\n", "  - hsic.k7\n", ": tune[8]: expected a tunable parameter of dclipid"},
   };
@@ -337,6 +338,45 @@ TEST(TuneCli, ACheckpointOfOtherInputsIsRefused) {
   const auto problem = EditedProblem(dir, "max_overshoot_percent: 30", "max_overshoot_percent: 25");
   ExpectOneLineError(Tune(out, {"--problem", problem.string(), "--budget", "2", "--resume"}), kExitBadInput,
                      "checkpoint.csv:1: fingerprint: expected the checkpoint of this problem");
+}
+
+TEST(TuneCli, ResumeRefusesACheckpointCostNoEvaluationWrote) {
+  ScratchDir dir;
+  const auto out = dir / "out";
+  ASSERT_EQ(Tune(out, {"--budget", "2"}).code, kExitOk);
+  // The cost cell of the first evaluation (line 3) edited: trusted, -inf would make its point the "best".
+  const std::string text = ReadFile(out / "checkpoint.csv");
+  const std::size_t header = text.find('\n') + 1, row = text.find('\n', header) + 1;
+  // The header: the parameters' names, cost, g.
+  const long parameters =
+      std::count(text.begin() + static_cast<long>(header), text.begin() + static_cast<long>(row), ',') - 1;
+  std::size_t cell = row;
+  for (long i = 0; i < parameters; ++i) cell = text.find(',', cell) + 1;
+  const std::string column = std::to_string(cell - row + 1);
+  for (const char* bad : {"-inf", "nan"}) {
+    WriteFile(out / "checkpoint.csv", text.substr(0, cell) + bad + text.substr(text.find(',', cell)));
+    const CliRun run = Tune(out, {"--budget", "2", "--resume"});
+    ExpectOneLineError(run, kExitBadInput,
+                       (out / "checkpoint.csv").string() + ":3:" + column + ": cost: expected a finite cost");
+    EXPECT_NE(run.err.find("found '" + std::string(bad) + "'"), std::string::npos) << run.err;
+  }
+}
+
+TEST(TuneCli, JsonIsValidUtf8WhateverTheDescriptionHolds) {
+  ScratchDir dir;
+  const auto out = dir / "out";
+  // A lone continuation byte, an overlong '/', a cut-short sequence and an encoded surrogate, beside
+  // valid UTF-8 (é) and a control character.
+  const auto problem = EditedProblem(
+      dir, "description: DCLIPID on the paper airframe, step and sine (paper Fig. 8), shared baseline PID gains",
+      "description: \"caf\xC3\xA9 \x80 \xC0\xAF \xE2\x82 \xED\xA0\x80 \\x01\"");
+  const CliRun run = Tune(out, {"--problem", problem.string(), "--budget", "2", "--json"});
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  const std::string expected = "caf\xC3\xA9 \xEF\xBF\xBD \xEF\xBF\xBD\xEF\xBF\xBD \xEF\xBF\xBD "
+                               "\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBD \\u0001";
+  for (const std::string& json : {run.out, ReadFile(out / "summary.json")}) {
+    EXPECT_NE(json.find(expected), std::string::npos) << json;
+  }
 }
 
 }  // namespace

@@ -178,8 +178,15 @@ TEST(Problem, BadProblemsNameTheField) {
   unknown.tuned_parameters = {"rate_pid.roll.kq"};
   EXPECT_NE(message(unknown).find("unknown parameter 'rate_pid.roll.kq'"), std::string::npos) << message(unknown);
   Problem weight = CascadeProblem();
-  weight.scenarios[0].weight = -1.0;
-  EXPECT_NE(message(weight).find("weight: expected a value >= 0"), std::string::npos) << message(weight);
+  for (const double w : {-1.0, 1e308, double{INFINITY}, double{NAN}}) {
+    weight.scenarios[0].weight = w;
+    EXPECT_NE(message(weight).find(".weight: expected a weight from 0 to 1e+06"), std::string::npos) << message(weight);
+  }
+  weight.scenarios[0].weight = 1e6;  // the largest weight there is
+  EXPECT_EQ(message(weight), "no error");
+  for (ScenarioTerm& term : weight.scenarios) term.weight = 0.0;  // every cost 0: nothing to tune
+  EXPECT_NE(message(weight).find("scenarios: expected a scenario with a weight above 0"), std::string::npos)
+      << message(weight);
   Problem bounds = CascadeProblem();
   bounds.bounds = {{"position_p.x", {2.0, 1.0}}};
   EXPECT_NE(message(bounds).find("bounds.position_p.x: expected lower <= upper"), std::string::npos);

@@ -190,6 +190,13 @@ TEST(AirframeFile, NameMustBeUsableInFileNames) {
   ScratchDir dir;
   const std::string text = Replace(kValid, "name: small_x", "name: small x/2");
   EXPECT_NE(LoadError(dir, text).find(":1: name: expected a name of letters, digits"), std::string::npos);
+  // Letters in ASCII only, whatever the locale; no bytes that are not UTF-8; not a folder's own names.
+  for (const std::string& name : std::vector<std::string>{"caf\xC3\xA9", "x\xFF", "..", "."}) {
+    EXPECT_NE(LoadError(dir, Replace(kValid, "name: small_x", "name: " + name))
+                  .find(":1: name: expected a name of letters, digits, '.', '_' or '-' in ASCII"),
+              std::string::npos)
+        << name;
+  }
 }
 
 TEST(AirframeFile, PaperTable1IsDclipidSection12) {

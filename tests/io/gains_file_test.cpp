@@ -159,6 +159,21 @@ TEST(GainsFile, WrongController) {
             At(dir, text, "controller:") + "controller: expected pid, cascade or dclipid, found 'lqr'");
 }
 
+TEST(GainsFile, AirframeNameIsPlainAscii) {
+  ScratchDir dir;
+  // The name of the airframe the gains were made for goes into notes and firmware file headers.
+  const std::string text =
+      Replace(CascadeText(), "controller: cascade\n", "controller: cascade\nairframe: caf\xC3\xA9\n");
+  EXPECT_EQ(GainsError(dir, text),
+            At(dir, text, "airframe:") + "airframe: expected a name of letters, digits, '.', '_' or '-' in ASCII (the "
+                                         "name of the airframe the gains were made for), found 'caf\xC3\xA9'");
+  EXPECT_NE(GainsError(dir, Replace(text, "caf\xC3\xA9", "\"\"")).find("airframe: expected a name of letters"),
+            std::string::npos);
+  const GainsFile named =
+      ReadGainsFile(WriteFile(dir / "named.yaml", Replace(text, "caf\xC3\xA9", "x500_v2")), "cascade");
+  EXPECT_EQ(named.airframe, "x500_v2");
+}
+
 TEST(GainsFile, MissingFile) {
   ScratchDir dir;
   try {

@@ -101,5 +101,44 @@ TEST(JsonWriter, NestedValuesAndNull) {
   EXPECT_EQ(out.str(), R"({"a":1.5,"nan":null,"list":[1,null,"x\"y\n"],"o":{"t":true},"none":null})");
 }
 
+TEST(JsonWriter, StringsAreValidUtf8WithControlCharactersEscaped) {
+  const std::string kReplacement = "\xEF\xBF\xBD";  // U+FFFD
+  struct Case {
+    std::string text, json;
+  };
+  const Case cases[] = {
+      // Valid UTF-8 of every length stays as it is, up to the last scalar value U+10FFFF.
+      {"a\xC3\xA9\xE2\x82\xAC\xF0\x9F\x9A\x81\xF4\x8F\xBF\xBF",
+       "a\xC3\xA9\xE2\x82\xAC\xF0\x9F\x9A\x81\xF4\x8F\xBF\xBF"},
+      {"\xED\x9F\xBF\xEE\x80\x80", "\xED\x9F\xBF\xEE\x80\x80"},  // U+D7FF and U+E000, either side of the surrogates
+      // Lone continuation bytes: one U+FFFD each.
+      {"a\x80" "b\xBF\xBF", "a" + kReplacement + "b" + kReplacement + kReplacement},
+      // Overlong forms of '/' (C0 AF, E0 80 AF, F0 80 80 AF): C0 and C1 never lead, E0 and F0 refuse a low
+      // second byte.
+      {"\xC0\xAF", kReplacement + kReplacement},
+      {"\xC1\xBF", kReplacement + kReplacement},
+      {"\xE0\x80\xAF", kReplacement + kReplacement + kReplacement},
+      {"\xF0\x80\x80\xAF", kReplacement + kReplacement + kReplacement + kReplacement},
+      // Truncated sequences: the valid start of one becomes one U+FFFD, also at the end of the text.
+      {"\xE2\x82x", kReplacement + "x"},
+      {"\xF0\x9F\x9A", kReplacement},
+      {"\xC3", kReplacement},
+      {"\xF0\x9F\xC3\xA9", kReplacement + "\xC3\xA9"},
+      // Surrogates encoded in UTF-8 (U+D800, U+DFFF; CESU-8 pairs), above U+10FFFF, and bytes that never occur.
+      {"\xED\xA0\x80", kReplacement + kReplacement + kReplacement},
+      {"\xED\xBF\xBF", kReplacement + kReplacement + kReplacement},
+      {"\xF4\x90\x80\x80", kReplacement + kReplacement + kReplacement + kReplacement},
+      {"\xF5\xFE\xFF", kReplacement + kReplacement + kReplacement},
+      // Control characters are escaped; quotes and backslashes too.
+      {std::string("\x01\x1F\x00\"\\\b", 6), "\\u0001\\u001f\\u0000\\\"\\\\\\u0008"},
+  };
+  for (const Case& c : cases) {
+    std::ostringstream out;
+    JsonWriter(out).String(c.text);
+    EXPECT_EQ(out.str(), "\"" + c.json + "\"") << JsonQuoted(c.text);
+    EXPECT_EQ(JsonQuoted(c.text), out.str());
+  }
+}
+
 }  // namespace
 }  // namespace quadtune::app

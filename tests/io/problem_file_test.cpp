@@ -157,7 +157,40 @@ TEST(ProblemFile, NegativeWeight) {
   ScratchDir dir;
   const auto f = Error(dir, Replace(DefaultText(), "{name: sine, weight: 1.0", "{name: sine, weight: -1"));
   ExpectAt(f, "{name: sine, weight: -1", "scenarios[1].weight");
-  ExpectContains(f, "expected a weight >= 0, found -1");
+  ExpectContains(f,
+                 "expected a weight from 0 to 1e+06 (only ratios matter; far larger ones overflow the cost), found -1");
+}
+
+TEST(ProblemFile, WeightsThatOverflowTheCostOrZeroItAreRefused) {
+  ScratchDir dir;
+  // 1e308 makes every cost inf (and the tuner's report "inf -> inf").
+  for (const std::string& weight : std::vector<std::string>{"1e308", "1.0e7"}) {
+    const auto f = Error(dir, Replace(DefaultText(), "{name: sine, weight: 1.0", "{name: sine, weight: " + weight));
+    ExpectAt(f, "{name: sine, weight: " + weight, "scenarios[1].weight");
+    ExpectContains(f, "expected a weight from 0 to 1e+06");
+  }
+  // A weight of 1e6 is the most there is; 0 leaves a scenario out, but not all of them.
+  const std::string largest = Replace(DefaultText(), "{name: sine, weight: 1.0", "{name: sine, weight: 1e6");
+  EXPECT_EQ(ReadProblemFile(WriteFile(dir / "largest.yaml", largest)).problem.scenarios[1].weight, 1e6);
+  const std::string one_zero = Replace(DefaultText(), "{name: sine, weight: 1.0", "{name: sine, weight: 0");
+  EXPECT_EQ(ReadProblemFile(WriteFile(dir / "zero.yaml", one_zero)).problem.scenarios[1].weight, 0.0);
+  const auto f = Error(dir, Replace(one_zero, "{name: step, weight: 1.0}", "{name: step, weight: 0.0}"));
+  ExpectAt(f, "scenarios:", "scenarios");
+  ExpectContains(f, "expected a scenario with a weight above 0 (all weights 0 make every cost 0), found all 0");
+}
+
+TEST(ProblemFile, NameIsPlainAscii) {
+  ScratchDir dir;
+  // Letters outside ASCII, bytes that are no UTF-8, and a folder's own names would all name the output folder.
+  const std::vector<std::string> names = {"caf\xC3\xA9", "bad\xFF", "a b", "a/b", "..", "\"x\\u0001\""};
+  for (const std::string& name : names) {
+    const auto f = Error(dir, Replace(DefaultText(), "name: dclipid_paper", "name: " + name));
+    ExpectAt(f, "name: " + name, "name");
+    ExpectContains(f, "expected a name of letters, digits, '.', '_' or '-' in ASCII (it names the output folder)");
+  }
+  EXPECT_EQ(ReadProblemFile(WriteFile(dir / "p.yaml", Replace(DefaultText(), "name: dclipid_paper", "name: v1.2_A-b")))
+                .problem.name,
+            "v1.2_A-b");
 }
 
 TEST(ProblemFile, BoundLowerAboveUpper) {

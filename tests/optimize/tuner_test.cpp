@@ -121,6 +121,22 @@ TEST(Search, CheckpointReplayGivesTheSameResultWithoutReevaluating) {
   EXPECT_EQ(fresh, 1);  // only the summary's initial-cost evaluation is not a stage evaluation
 }
 
+TEST(TunerSummary, BriefReportShowsAnUndefinedChangeAsADash) {
+  TunerSummary s;
+  s.evaluations = 3;
+  auto cost_line = [&](double initial, double best) {
+    s.initial_cost = initial, s.best_cost = best;
+    const std::string report = s.BriefReport();
+    return report.substr(0, report.find(", 3 evaluations"));
+  };
+  EXPECT_EQ(cost_line(2.0, 1.0), "cost 2 -> 1 (-50.0 %)");
+  EXPECT_EQ(cost_line(2.0, 2.0), "cost 2 -> 2 (+0.0 %)");
+  EXPECT_EQ(cost_line(INFINITY, INFINITY), "cost inf -> inf (-)");  // was "(-nan %)"
+  EXPECT_EQ(cost_line(INFINITY, 1.0), "cost inf -> 1 (-)");
+  EXPECT_EQ(cost_line(0.0, 1.0), "cost 0 -> 1 (-)");
+  EXPECT_EQ(cost_line(1e-300, 1e300), "cost 1e-300 -> 1e+300 (-)");  // the percentage overflows
+}
+
 TEST(TunerOptions, BadOptionsNameTheOption) {
   auto message = [](const TunerOptions& o) {
     try {

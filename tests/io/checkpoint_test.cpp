@@ -1,0 +1,80 @@
+// checkpoint.csv of `quadtune tune`: a resumed run reads back exactly what was recorded, and refuses a
+// row that no evaluation can have written (a parameter or a cost that is not finite; a constraint of
+// NaN or +inf), naming the file, the line and the column, since the search would trust it.
+#include "io/checkpoint.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "io/input_error.hpp"
+#include "tests/app/app_test_util.hpp"
+
+namespace quadtune::app {
+namespace {
+
+using test::ReadFile;
+using test::Replace;
+using test::ScratchDir;
+using test::WriteFile;
+
+const std::vector<std::string> kNames = {"a", "b"};
+
+// A checkpoint of two evaluations: a met limit that is off (-inf) and a violated one.
+std::filesystem::path Recorded(const ScratchDir& dir) {
+  const std::filesystem::path path = dir / "checkpoint.csv";
+  Checkpoint checkpoint(path, Checkpoint::Mode::kCreate, "f00d", kNames);
+  checkpoint.Record(Eigen::Vector2d(0.5, 2.0), {1.25, {-INFINITY, -0.5}});
+  checkpoint.Record(Eigen::Vector2d(0.75, 3.0), {2e12, {4.0, 0.125}});
+  return path;
+}
+
+TEST(Checkpoint, ResumeReadsBackEveryRecordedEvaluation) {
+  ScratchDir dir;
+  const std::filesystem::path path = Recorded(dir);
+  EXPECT_EQ(ReadFile(path), "# quadtune tune checkpoint v1 fingerprint=f00d\na,b,cost,g\n0.5,2,1.25,-inf,-0.5\n"
+                            "0.75,3,2e+12,4,0.125\n");
+  const Checkpoint resumed(path, Checkpoint::Mode::kResume, "f00d", kNames);
+  EXPECT_EQ(resumed.resumed(), 2);
+  const std::optional<StoredEvaluation> first = resumed.Find(Eigen::Vector2d(0.5, 2.0));
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->cost, 1.25);
+  EXPECT_EQ(first->constraints, (std::vector<double>{-INFINITY, -0.5}));
+  EXPECT_EQ(resumed.Find(Eigen::Vector2d(0.75, 3.0))->cost, 2e12);
+  EXPECT_FALSE(resumed.Find(Eigen::Vector2d(0.5, 3.0)).has_value());
+}
+
+TEST(Checkpoint, ResumeRefusesCellsNoEvaluationWrites) {
+  struct Case {
+    std::string row;       // replaces the first evaluation "0.5,2,1.25,-inf,-0.5"
+    std::string location;  // ":LINE:COLUMN: KEY: expected …"
+    std::string found;
+  };
+  const Case cases[] = {
+      {"0.5,2,-inf,-inf,-0.5", ":3:7: cost: expected a finite cost", "found '-inf'"},
+      {"0.5,2,inf,-inf,-0.5", ":3:7: cost: expected a finite cost", "found 'inf'"},
+      {"0.5,2,nan,-inf,-0.5", ":3:7: cost: expected a finite cost", "found 'nan'"},
+      {"nan,2,1.25,-inf,-0.5", ":3:1: a: expected a finite parameter value", "found 'nan'"},
+      {"0.5,-inf,1.25,-inf,-0.5", ":3:5: b: expected a finite parameter value", "found '-inf'"},
+      {"0.5,2,1.25,nan,-0.5", ":3:12: g: expected a finite constraint value or -inf", "found 'nan'"},
+      {"0.5,2,1.25,-inf,inf", ":3:17: g: expected a finite constraint value or -inf", "found 'inf'"},
+  };
+  for (const Case& c : cases) {
+    ScratchDir dir;
+    const std::filesystem::path path = Recorded(dir);
+    WriteFile(path, Replace(ReadFile(path), "0.5,2,1.25,-inf,-0.5", c.row));
+    try {
+      const Checkpoint resumed(path, Checkpoint::Mode::kResume, "f00d", kNames);
+      ADD_FAILURE() << c.row << ": resumed " << resumed.resumed() << " rows";
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.rfind(path.string() + c.location, 0), 0u) << message;
+      EXPECT_NE(message.find(c.found), std::string::npos) << message;
+      EXPECT_ONE_LINE(message);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace quadtune::app
