@@ -30,6 +30,8 @@
 #include "report/tune_report.hpp"
 #include "cost/objective.hpp"
 #include "cost/run.hpp"
+#include "firmware/parameters.hpp"
+#include "firmware/search_space.hpp"
 #include "optimize/tuner.hpp"
 
 namespace po = boost::program_options;
@@ -81,6 +83,12 @@ po::options_description Options() {
        "robustness spread, hard limits, optimizer stages (format: configs/problems/*.yaml, README 'Tuning'). "
        "A bare name (cascade_paper) means the bundled configs/problems/<name>.yaml. Default: the bundled "
        "dclipid_paper.yaml.")
+      ("firmware", po::value<std::string>()->value_name("FW"),
+       "the firmware the gains are for: px4, ardupilot, betaflight or none (default: the problem file's "
+       "firmware:, else px4/ardupilot when the gains' velocity_pid.thrust_form names one, else none). The search "
+       "then keeps to what that firmware holds: its shared parameters tied, bounds inside its documented ranges "
+       "(through export's conversion on this airframe), its thrust form and gyro low-pass flown; the report "
+       "shows its parameter values. The tuned gains export without --clamp.")
       ("budget", po::value<long long>()->value_name("N"),
        "total evaluation budget, split 2:1 between the global and the local stage (global = round(2N/3), "
        "local = the rest; N >= 2, or N >= 1 with one stage). Default: each stage's max_evaluations in the "
@@ -337,12 +345,33 @@ struct TuneRun {
   bool resume = false;
 };
 
+// --firmware over the problem file's, then the search narrowed to what that firmware holds.
+void ApplyFirmware(const po::variables_map& vm, ProblemFile& file) {
+  Problem& problem = file.problem;
+  if (vm.count("firmware")) {
+    const std::string key = vm["firmware"].as<std::string>();
+    if (!ParseFirmware(key, problem.firmware)) {
+      throw UsageError("--firmware: expected " + std::string(kFirmwareKeys) + ", found " + Quoted(key));
+    }
+    std::erase_if(file.notes, [](const std::string& n) { return n.rfind("firmware: ", 0) == 0; });
+  }
+  if (problem.firmware == Firmware::kNone) return;
+  try {
+    FirmwareSearch search = SearchForFirmware(problem, file.firmware_gyro_cutoff_hz);
+    problem = std::move(search.problem);
+    for (const std::string& note : search.notes) file.notes.push_back(std::string(FirmwareKey(problem.firmware)) + ": " + note);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(file.path.string() + ": " + e.what());
+  }
+}
+
 TuneRun ReadTuneRun(const po::variables_map& vm) {
   TuneRun run;
   run.resume = vm["resume"].as<bool>();
   const std::filesystem::path problem_path =
       vm.count("problem") ? ResolveProblemPath(vm["problem"].as<std::string>()) : DefaultProblemPath();
   run.file = ReadProblemFile(problem_path);
+  ApplyFirmware(vm, run.file);
   run.options = run.file.options;
   run.overrides = ApplyOverrides(vm, run.options);
   run.out_dir = vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
@@ -357,6 +386,14 @@ std::vector<ManifestFile> InputFiles(const ProblemFile& file) {
           {"gains", Absolute(file.gains_path), FileSha256Hex(file.gains_path)}};
 }
 
+// The firmware changes the search without changing an input file (--firmware): part of what a stored
+// cost depends on. "" without one, so that checkpoints of runs without a firmware stay valid.
+std::string FirmwareFingerprint(const ProblemFile& file) {
+  if (file.problem.firmware == Firmware::kNone) return "";
+  return std::string("\nfirmware ") + FirmwareKey(file.problem.firmware) + " " +
+         ShortestText(file.firmware_gyro_cutoff_hz);
+}
+
 // The checkpoint in the output folder (created), for the objective's parameters and these inputs.
 Checkpoint OpenCheckpoint(const TuneRun& run, const Objective& objective, const std::vector<ManifestFile>& inputs) {
   std::vector<std::string> names;
@@ -364,7 +401,7 @@ Checkpoint OpenCheckpoint(const TuneRun& run, const Objective& objective, const 
   // The cost of a point depends on these inputs and on the program, nothing else.
   const std::string fingerprint =
       Sha256Hex("quadtune " + QuadtuneVersion() + "\n" + inputs[0].sha256 + "\n" + inputs[1].sha256 + "\n" +
-                inputs[2].sha256);
+                inputs[2].sha256 + FirmwareFingerprint(run.file));
   std::error_code ec;
   std::filesystem::create_directories(run.out_dir, ec);
   if (ec) throw MakeInputError(run.out_dir, 0, "", "a folder we can create for the outputs", ec.message());
@@ -461,6 +498,18 @@ CheckedResult CheckResult(const TuneRun& run, const Objective& objective, const 
     report.before_after.insert(report.before_after.end(), rows.begin(), rows.end());
     result.plots.push_back({term.scenario.name,
                             {{"initial gains", std::move(before.series)}, {"tuned gains", std::move(after.series)}}});
+  }
+  report.firmware = FirmwareKey(problem.firmware);
+  if (problem.firmware != Firmware::kNone) {
+    const auto& initial = std::get<CascadeParams>(problem.initial);
+    const auto& tuned = std::get<CascadeParams>(result.tuned);
+    const std::vector<FirmwareParameter> before = FirmwareValues(problem.firmware, initial, problem.airframe);
+    const std::vector<FirmwareParameter> after = FirmwareValues(problem.firmware, tuned, problem.airframe);
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      const FirmwareParameter& a = after[i];
+      report.firmware_values.push_back(
+          {.name = a.name, .unit = a.unit, .initial = before[i].value, .tuned = a.value, .min = a.min, .max = a.max});
+    }
   }
   if (report.check.margins.enabled) {
     const std::vector<MetricRow> rows = MarginRows(report.check.margins);
@@ -566,6 +615,14 @@ void PrintReport(std::ostream& text, std::ostream& err, const TuneRun& run, cons
   text << "\nbefore/after on the nominal airframe " << problem.airframe.name << ":\n";
   PrintBeforeAfter(text, report.before_after);
   PrintMarginCheck(text, margins);
+  PrintFirmwareValues(text, report.firmware, report.firmware_values);
+  for (const FirmwareRow& f : report.firmware_values) {
+    if (!(f.tuned >= f.min && f.tuned <= f.max)) {
+      err << "warning: " << report.firmware << ": the tuned " << f.name << " = " << ShortestText(f.tuned)
+          << " is outside its range [" << ShortestText(f.min) << ", " << ShortestText(f.max)
+          << "]; export will refuse it without --clamp (please report this: the search should not reach it)\n";
+    }
+  }
   if (!margins.hold()) {
     std::string list;
     for (const std::string& v : margins.violations) list += (list.empty() ? "" : "; ") + v;
@@ -609,8 +666,8 @@ std::string TuneHelp() {
   h << "quadtune tune: search the gains of a controller for an airframe (NLopt: a global stage, then a local\n"
        "refinement) so that the weighted cost of the problem's scenarios is lowest, and write the result.\n\n"
        "Usage:\n"
-       "  quadtune tune [--problem P.yaml] [--budget N] [--seed S] [--threads T] [--global ALG] [--local ALG]\n"
-       "                [--out DIR] [--json] [--force] [--resume] [--quiet]\n\n"
+       "  quadtune tune [--problem P.yaml] [--firmware FW] [--budget N] [--seed S] [--threads T] [--global ALG]\n"
+       "                [--local ALG] [--out DIR] [--json] [--force] [--resume] [--quiet]\n\n"
     << Options()
     << "\nWith no options it tunes the bundled default problem, configs/problems/dclipid_paper.yaml: DCLIPID on the\n"
        "paper airframe, the tanh outer laws and HSIC rule parameters, judged by the paper's step and sine (Fig. 8)\n"
@@ -631,6 +688,7 @@ std::string TuneHelp() {
        "Examples:\n"
        "  quadtune tune --out out/tune --force\n"
        "  quadtune tune --problem cascade_paper --budget 600 --seed 2 --json > summary.json\n"
+       "  quadtune tune --problem cascade_paper --firmware px4 --out out/px4   # gains PX4 can hold\n"
        "  quadtune tune --problem configs/problems/cascade_robust_lag.yaml --out out/robust --resume\n";
   return h.str();
 }

@@ -16,6 +16,26 @@ std::vector<ParameterInfo> SpaceOf(const ControllerParams& params) {
 
 }  // namespace
 
+const char* FirmwareKey(Firmware firmware) {
+  switch (firmware) {
+    case Firmware::kPx4: return "px4";
+    case Firmware::kArduPilot: return "ardupilot";
+    case Firmware::kBetaflight: return "betaflight";
+    case Firmware::kNone: break;
+  }
+  return "none";
+}
+
+bool ParseFirmware(const std::string& key, Firmware& firmware) {
+  for (const Firmware f : {Firmware::kNone, Firmware::kPx4, Firmware::kArduPilot, Firmware::kBetaflight}) {
+    if (key == FirmwareKey(f)) {
+      firmware = f;
+      return true;
+    }
+  }
+  return false;
+}
+
 void Problem::Validate() const {
   airframe.Validate();
   if (scenarios.empty()) throw std::invalid_argument("scenarios: expected at least one scenario");

@@ -63,8 +63,18 @@ struct HardLimits {
   [[nodiscard]] bool HasMarginLimits() const { return margins.Any(); }
 };
 
+/// The firmware tuned gains are for (docs/firmware.md). kNone: the simulator's own gains, no firmware's
+/// ranges; otherwise firmware/search_space.hpp makes the search keep to what that firmware can hold.
+enum class Firmware { kNone, kPx4, kArduPilot, kBetaflight };
+/// "none", "px4", "ardupilot", "betaflight" (as problem files and --firmware spell them).
+const char* FirmwareKey(Firmware firmware);
+/// The firmware a key names; false if it names none of them.
+bool ParseFirmware(const std::string& key, Firmware& firmware);
+inline constexpr const char* kFirmwareKeys = "px4, ardupilot, betaflight or none";
+
 struct Problem {
   std::string name = "unnamed";
+  Firmware firmware = Firmware::kNone;  ///< what the gains are for (firmware/search_space.hpp applies it)
   Airframe airframe;
   ControllerParams initial;                   ///< the starting gains (and the values of untuned fields)
   std::vector<std::string> tuned_parameters;  ///< names from the parameter space; empty = all tunable

@@ -57,7 +57,7 @@ BetaflightConversion ConvertToBetaflight(const CascadeParams& g, const Airframe&
       std::string how = t.how;
       if (t.exact != 0.0) how += " = " + Short(t.exact) + ", rounded";
       plan.parameters.push_back({.name = name, .value = rounded, .type = ParameterType::kInt, .min = 0.0,
-                                 .max = t.max, .unit = "", .derivation = how});
+                                 .max = t.max, .unit = "", .derivation = how, .unrounded = t.exact});
       const double lost = t.exact != 0.0 ? std::abs(rounded - t.exact) / std::abs(t.exact) : 0.0;
       if (t.exact > 0.0 && (rounded == 0.0 || lost > 0.05)) {
         plan.warnings.push_back("warning: " + name + " = " + Short(t.exact) + " rounds to " + Short(rounded) +

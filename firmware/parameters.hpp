@@ -23,6 +23,7 @@ struct FirmwareParameter {
   double max = INFINITY;
   std::string unit{};        ///< the firmware's unit, for comments ("" if none)
   std::string derivation{};  ///< how the value follows from the gains and the airframe (one line)
+  double unrounded = NAN;    ///< the value before the firmware's integer rounding (NaN: not rounded)
 };
 
 /// The result of a conversion: the parameters in write order, and the notes every output file carries

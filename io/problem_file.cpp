@@ -604,6 +604,24 @@ ProblemFile ReadProblemFile(const std::filesystem::path& path) {
                          "'; tuned here on '" + problem.airframe.name + "'");
   }
 
+  if (const auto firmware = root.OptionalText("firmware", kFirmwareKeys)) {
+    if (!ParseFirmware(*firmware, problem.firmware)) root.Fail("firmware", kFirmwareKeys, Quoted(*firmware));
+  } else if (const auto* cascade = std::get_if<CascadeParams>(&problem.initial)) {
+    // Gains in a firmware's thrust form are meant for that firmware.
+    const ThrustForm form = cascade->velocity.thrust_form;
+    if (form == ThrustForm::kPx4 || form == ThrustForm::kArduPilot) {
+      problem.firmware = form == ThrustForm::kPx4 ? Firmware::kPx4 : Firmware::kArduPilot;
+      file.notes.push_back(std::string("firmware: ") + FirmwareKey(problem.firmware) + ", as the gains' velocity_pid.thrust_form " +
+                           FirmwareKey(problem.firmware) + " says (firmware: none to tune without its ranges)");
+    }
+  }
+  if (const auto cutoff = OptionalNumberIn(root, "firmware_gyro_cutoff_hz", "Hz", 0.0, 1e4)) {
+    if (problem.firmware == Firmware::kNone) {
+      root.Fail("firmware_gyro_cutoff_hz", "a firmware: px4, ardupilot or betaflight beside it", "firmware: none");
+    }
+    file.firmware_gyro_cutoff_hz = *cutoff;
+  }
+
   const ParameterNames names(problem.initial);
   if (tune_node) problem.tuned_parameters = ReadTune(c, *tune_node, tune_line, names);
   problem.ties = ReadTies(c, root, problem.tuned_parameters, names);

@@ -42,6 +42,9 @@ struct ProblemFile {
   std::filesystem::path path;           ///< the problem file, as given
   std::filesystem::path airframe_path;  ///< resolved against the problem file's folder
   std::filesystem::path gains_path;
+  /// firmware_gyro_cutoff_hz: the vehicle's gyro low-pass for problem.firmware (< 0: not given, the
+  /// firmware's default; 0: off).
+  double firmware_gyro_cutoff_hz = -1.0;
   /// Things worth saying that are not errors (an initial value outside its search bounds, gains made
   /// for another airframe), one line each.
   std::vector<std::string> notes;

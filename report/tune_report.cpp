@@ -205,6 +205,33 @@ void PrintBeforeAfter(std::ostream& out, const std::vector<MetricRow>& rows) {
   out << "('-': not reached)\n";
 }
 
+void PrintFirmwareValues(std::ostream& out, const std::string& firmware, const std::vector<FirmwareRow>& rows) {
+  if (rows.empty()) return;
+  out << "\n" << firmware << " parameters of the initial and the tuned gains (what quadtune export writes; "
+      << "unchanged ones left out):\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "  %-18s %12s %12s %9s  %-20s %s\n", "name", "initial", "tuned", "change", "range",
+                "unit");
+  out << line;
+  int same = 0;
+  bool inside = true;
+  for (const FirmwareRow& r : rows) {
+    inside = inside && r.tuned >= r.min && r.tuned <= r.max;
+    if (r.initial == r.tuned) {
+      ++same;
+      continue;
+    }
+    const std::string range = "[" + Shown(r.min) + ", " + Shown(r.max) + "]";
+    std::snprintf(line, sizeof line, "  %-18s %12s %12s %9s  %-20s %s\n", r.name.c_str(), Shown(r.initial).c_str(),
+                  Shown(r.tuned).c_str(), PercentChange(r.initial, r.tuned).c_str(), range.c_str(),
+                  r.unit.empty() ? "-" : r.unit.c_str());
+    out << line;
+  }
+  out << "  (" << same << " more unchanged; "
+      << (inside ? "every tuned value inside its range: export needs no --clamp)\n"
+                 : "NOT every tuned value inside its range: export refuses them without --clamp)\n");
+}
+
 std::vector<ParameterRow> ParameterRows(const Objective& objective, const TunerSummary& summary) {
   const Problem& problem = objective.problem();
   const auto initial = Fields(problem.initial);
@@ -284,6 +311,13 @@ void WriteSummaryJson(std::ostream& out, const TuneReport& r, const TunerSummary
   }
   j.EndArray();
   if (r.check.margins.enabled) JsonMarginCheck(j, r.check.margins);
+  j.Key("firmware").BeginObject().Field("name", r.firmware);
+  j.Key("parameters").BeginArray();
+  for (const FirmwareRow& f : r.firmware_values) {
+    j.BeginObject().Field("name", f.name).Field("unit", f.unit).Field("initial", f.initial).Field("tuned", f.tuned);
+    j.Field("min", f.min).Field("max", f.max).EndObject();
+  }
+  j.EndArray().EndObject();
   j.Key("notes").BeginArray();
   for (const std::string& note : r.notes) j.String(note);
   j.EndArray();

@@ -51,8 +51,17 @@ std::vector<MetricRow> MarginRows(const MarginCheck& check);
 void PrintMarginCheck(std::ostream& out, const MarginCheck& check);
 
 /// Everything summary.json holds beside the TunerSummary.
+/// One firmware parameter of the initial and the tuned gains, as `quadtune export` would write it.
+struct FirmwareRow {
+  std::string name, unit;
+  double initial = 0.0, tuned = 0.0;
+  double min = 0.0, max = 0.0;  ///< the firmware's documented range
+};
+
 struct TuneReport {
   std::string problem_name, problem_file, description;
+  std::string firmware = "none";      ///< the problem's firmware key (px4, ardupilot, betaflight, none)
+  std::vector<FirmwareRow> firmware_values;  ///< every parameter export writes, when firmware is not none
   std::string airframe_name, airframe_file;
   std::string family, initial_gains_file;
   TunerOptions options;  ///< as used (budgets, algorithms, seeds, threads)
@@ -68,6 +77,9 @@ struct TuneReport {
   std::vector<std::string> outputs;  ///< file names written in out_dir
   std::vector<std::string> notes;
 };
+
+/// The firmware's values of the initial and the tuned gains (the rows whose value changed), with ranges.
+void PrintFirmwareValues(std::ostream& out, const std::string& firmware, const std::vector<FirmwareRow>& rows);
 
 /// "converged", "max_evaluations", "max_time", "stopped", "skipped" or "failure".
 std::string TerminationCode(TerminationReason reason);
