@@ -1,5 +1,6 @@
 #include "app/cli.hpp"
 
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -10,6 +11,7 @@
 #include "io/manifest.hpp"
 #include "app/export_command.hpp"
 #include "app/identify_command.hpp"
+#include "app/init_command.hpp"
 #include "app/log_command.hpp"
 #include "io/input_error.hpp"
 #include "io/logs/flight_log.hpp"
@@ -22,17 +24,27 @@ namespace {
 struct Command {
   const char* name;
   const char* summary;
-  bool available;
 };
 
 constexpr Command kCommands[] = {
-    {"simulate", "fly a step, sine, waypoint or wind-hover scenario and measure it, or replay rotor commands", true},
-    {"tune", "search a controller family's gains for an airframe (NLopt); default: the bundled dclipid_paper problem", true},
-    {"compare", "the paper's experiments for pid, cascade and dclipid beside the paper's numbers (--tune: tuned first)", true},
-    {"identify", "fit motor/ESC lag and delay from a thrust-stand or flight log (Ceres)", true},
-    {"export", "write gains as a PX4, ArduPilot, Betaflight or C parameter file", true},
-    {"log", "look into a flight log (PX4 ULog, ArduPilot DataFlash, blackbox CSV): info, csv, params, airframe", true},
+    {"simulate", "fly a step, sine, waypoint or wind-hover scenario and measure it, or replay rotor commands"},
+    {"tune", "search a controller family's gains for an airframe (NLopt); default: the bundled dclipid_paper problem"},
+    {"compare", "the paper's experiments for pid, cascade and dclipid beside the paper's numbers (--tune: tuned first)"},
+    {"identify", "fit motor/ESC lag and delay from a thrust-stand or flight log (Ceres)"},
+    {"export", "write gains as a PX4, ArduPilot, Betaflight or C parameter file"},
+    {"log", "look into a flight log (PX4 ULog, ArduPilot DataFlash, blackbox CSV): info, csv, params, airframe"},
+    {"init", "write a tuning problem for an airframe and the firmware that will fly the gains (PX4, ArduPilot, Betaflight)"},
 };
+
+std::string CommandNames() {
+  std::string names;
+  for (const Command& c : kCommands) names += (names.empty() ? "" : ", ") + std::string(c.name);
+  return names;
+}
+
+bool IsCommand(const std::string& name) {
+  return std::any_of(std::begin(kCommands), std::end(kCommands), [&](const Command& c) { return name == c.name; });
+}
 
 std::string GeneralHelp() {
   std::string h =
@@ -43,7 +55,7 @@ std::string GeneralHelp() {
   for (const Command& c : kCommands) {
     std::string name = c.name;
     name.resize(10, ' ');
-    h += "  " + name + c.summary + (c.available ? "" : " [not available yet]") + "\n";
+    h += "  " + name + c.summary + "\n";
   }
   h += "\nExit codes: 0 ok, 1 bad input (a file; one line naming FILE:LINE), 2 usage, 3 run diverged,\n"
        "130 interrupted by Ctrl-C with the best result so far written (tune).\n"
@@ -80,16 +92,11 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (command == "export") return RunExport(rest, out, err);
     if (command == "compare") return RunCompare(rest, out, err);
     if (command == "log") return RunLog(rest, std::cin, out, err);
-    for (const Command& c : kCommands) {
-      if (command == c.name) {
-        err << "quadtune " << command << ": not available yet (" << c.summary << "); available now: simulate, tune, compare, identify\n";
-        return kExitUsage;
-      }
-    }
-    throw UsageError("expected a command (simulate, tune, compare, identify, export, log), found " + Quoted(command));
+    if (command == "init") return RunInit(rest, out, err);
+    throw UsageError("expected a command (" + CommandNames() + "), found " + Quoted(command));
   } catch (const UsageError& e) {
     err << "quadtune " << (command.starts_with("-") ? "" : command + " ") << "usage: " << e.what() << " (see quadtune "
-        << (command == "simulate" || command == "tune" || command == "compare" || command == "identify" || command == "export" || command == "log" ? command + " " : "") << "--help)\n";
+        << (IsCommand(command) ? command + " " : "") << "--help)\n";
     return kExitUsage;
   } catch (const InputError& e) {
     err << e.what() << "\n";

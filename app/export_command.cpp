@@ -17,11 +17,11 @@
 #include "firmware/betaflight_form.hpp"
 #include "firmware/c_file.hpp"
 #include "firmware/c_form.hpp"
+#include "firmware/current_parameters.hpp"
 #include "firmware/px4_file.hpp"
 #include "firmware/px4_form.hpp"
 #include "io/gains_file.hpp"
 #include "io/input_error.hpp"
-#include "io/logs/log_file.hpp"
 #include "io/output_file.hpp"
 #include "core/velocity_loop.hpp"
 
@@ -270,23 +270,7 @@ int RunExport(const std::vector<std::string>& args, std::ostream& out, std::ostr
 
   std::optional<CurrentFile> current;
   if (current_path) {
-    const logs::LogFormat log_format =
-        std::filesystem::is_regular_file(*current_path) ? logs::DetectLogFileFormat(*current_path) : logs::LogFormat::kUnknown;
-    const bool ulog = log_format == logs::LogFormat::kUlog, dataflash = log_format == logs::LogFormat::kDataflash;
-    if ((ulog && format != "px4") || (dataflash && format != "ardupilot")) {
-      throw MakeInputError(*current_path, 0, "--current",
-                           "parameters of the firmware of --format " + format + " (a ULog goes with px4, a DataFlash "
-                           "log with ardupilot)",
-                           ulog ? "a PX4 ULog" : "an ArduPilot DataFlash log");
-    }
-    if (ulog || dataflash) {
-      current = ReadCurrentFromLog(*current_path);
-    } else if (format == "px4") {
-      current = ReadPx4Current(*current_path);
-    }
-    if (format == "ardupilot" && !dataflash) current = ReadArduPilotCurrent(*current_path);
-    if (format == "betaflight") current = ReadBetaflightCurrent(*current_path, profile);
-    if (format == "c") current = ReadCCurrent(*current_path);
+    current = ReadCurrentParameters(format, *current_path, profile);
     CheckCurrentValues(e.plan, *current);
     if (format == "px4" && current->vehicle_id) {
       if (!vm.count("vehicle-id")) {

@@ -391,6 +391,59 @@ FirmwareSearch SearchForFirmware(const Problem& problem, double gyro_cutoff_hz) 
   return out;
 }
 
+std::map<std::string, double, std::less<>> FirmwareDefaults(Firmware firmware) {
+  std::map<std::string, double, std::less<>> values;
+  if (firmware == Firmware::kPx4) {
+    const Px4Parameters defaults;
+    for (const Px4ParameterSpec& spec : Px4Table()) values[spec.name] = spec.get(defaults);
+  } else if (firmware == Firmware::kArduPilot) {
+    const ArduPilotParameters defaults;
+    for (const ArduPilotParameterSpec& spec : ArduPilotTable()) values[spec.name] = spec.get(defaults);
+  } else if (firmware == Firmware::kBetaflight) {
+    // src/main/pg/pid.c (Betaflight 4.4) pidProfile defaults: roll 45/80/40, pitch 47/84/46, yaw 45/80/0, F 120/125/120.
+    values = {{"p_roll", 45}, {"i_roll", 80},   {"d_roll", 40}, {"f_roll", 120}, {"p_pitch", 47}, {"i_pitch", 84},
+              {"d_pitch", 46}, {"f_pitch", 125}, {"p_yaw", 45},  {"i_yaw", 80},   {"d_yaw", 0},    {"f_yaw", 120}};
+  }
+  return values;
+}
+
+std::vector<std::string> SetGainsFromFirmwareValues(Firmware firmware, CascadeParams& gains, const Airframe& airframe,
+                                                    const std::map<std::string, double, std::less<>>& values) {
+  std::vector<std::string> set;
+  std::vector<Tie> shared;
+  if (firmware != Firmware::kBetaflight) {
+    for (const SharedParameter& s : kShared) shared.push_back({s.follower, s.leader});
+  }
+  for (const FieldRef& f : Fields(gains)) {
+    const bool follower = std::any_of(shared.begin(), shared.end(), [&](const Tie& t) { return t.first == f.key; });
+    if (follower) continue;
+    std::vector<std::string> followers;
+    for (const Tie& t : shared) {
+      if (t.second == f.key) followers.push_back(t.first);
+    }
+    for (const std::string& name : followers) Field(gains, name) = Field(gains, f.key);
+    const double v = Field(gains, f.key);
+    const double probe = v != 0.0 ? 2.0 * v : 1.0;
+    const Representable r =
+        RepresentableRange(firmware, gains, airframe, f.key, followers, std::min(v, probe), std::max(v, probe));
+    // The gain is set from the first of the parameters it moves that `values` has (one gain can make
+    // several, as the rate integrator limit makes MC_RR/PR/YR_INT_LIM).
+    for (std::size_t k = 0; k < r.moved.size(); ++k) {
+      const auto it = values.find(r.moved[k]);
+      if (it == values.end()) continue;
+      const auto [slope, offset] = r.affine[k];
+      const double value = (it->second - offset) / slope;
+      if (!(value >= f.info.valid_min && value <= f.info.valid_max)) break;
+      Field(gains, f.key) = value;
+      for (const std::string& name : followers) Field(gains, name) = value;
+      set.push_back(f.key + " = " + Short(value * f.info.file_scale) + " from " + r.moved[k] + " " +
+                    Short(it->second));
+      break;
+    }
+  }
+  return set;
+}
+
 std::vector<FirmwareParameter> FirmwareValues(Firmware firmware, const CascadeParams& gains, const Airframe& airframe) {
   return FirmwarePlan(firmware, gains, airframe).parameters;
 }

@@ -1,4 +1,4 @@
-// Tuning for the firmware that will fly the gains (docs/firmware.md §5): the search space a problem
+// Tuning for the firmware that will fly the gains (docs/firmware.md §4): the search space a problem
 // gets when it names PX4, ArduPilot or Betaflight, so that every point the optimiser can reach exports
 // without --clamp. It is derived from the export conversions themselves (firmware/*_form), never
 // from a second table of scale factors, so the search and the export cannot disagree:
@@ -11,6 +11,7 @@
 //     gyro through the firmware's gyro low-pass.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,17 @@ struct FirmwareSearch {
 /// one line when the problem cannot be tuned for it: gains of another controller family, a tie that
 /// contradicts the firmware's, or a parameter no searched gain moves outside the firmware's range.
 FirmwareSearch SearchForFirmware(const Problem& problem, double gyro_cutoff_hz = -1.0);
+
+/// The firmware's own defaults of the parameters export writes (PX4's and ArduPilot's parameter defaults
+/// as core/px4_form_controller and core/ardupilot_form_controller fly them; Betaflight 4.4's PID defaults).
+std::map<std::string, double, std::less<>> FirmwareDefaults(Firmware firmware);
+
+/// `gains` with every gain set so that export's conversion on `airframe` gives `values` (firmware name
+/// → value in the firmware's units): the inverse of the conversion, gain by gain (the firmware's shared
+/// parameters set both axes). Values of parameters no single gain makes (MPC_THR_HOVER) are left out.
+/// Returns one line per gain set ("rate_pid.roll.kp = 110.6 from MC_ROLLRATE_P 0.15").
+std::vector<std::string> SetGainsFromFirmwareValues(Firmware firmware, CascadeParams& gains, const Airframe& airframe,
+                                                    const std::map<std::string, double, std::less<>>& values);
 
 /// The firmware's values of `gains`: every parameter of FirmwarePlan, for reports beside the SI gains.
 std::vector<FirmwareParameter> FirmwareValues(Firmware firmware, const CascadeParams& gains, const Airframe& airframe);

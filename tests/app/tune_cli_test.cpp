@@ -381,3 +381,36 @@ TEST(TuneCli, JsonIsValidUtf8WhateverTheDescriptionHolds) {
 
 }  // namespace
 }  // namespace quadtune::app
+
+namespace quadtune::app {
+namespace {
+
+// --firmware: the tuned gains export without --clamp, summary.json lists the firmware's values, and a
+// checkpoint of the same files tuned without the firmware is not resumed (another search space).
+TEST(TuneCli, FirmwareTunedGainsExportWithoutClampAndNameTheirValues) {
+  ScratchDir dir;
+  const auto run = Tune(dir / "px4", {"--problem", "cascade_paper", "--firmware", "px4", "--budget", "24", "--json"});
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("note: px4: velocity_pid.thrust_form px4"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("note: px4: bounds position_p.x: [0.2, 5] -> [0.2, 2] 1/s (MPC_XY_P [0, 2])"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.out.find("\"firmware\":{\"name\":\"px4\",\"parameters\":[{\"name\":\"MC_ROLLRATE_P\""),
+            std::string::npos);
+  const auto exported = Cli({"export", "--gains", (dir / "px4" / "gains.yaml").string(), "--airframe",
+                             Config("airframes/paper_table1.yaml").string(), "--format", "px4", "--out",
+                             (dir / "px4.params").string()});
+  EXPECT_EQ(exported.code, 0) << exported.err;
+  const auto resumed = Tune(dir / "px4", {"--problem", "cascade_paper", "--firmware", "none", "--budget", "30", "--resume"});
+  EXPECT_EQ(resumed.code, 1);
+  EXPECT_NE(resumed.err.find("checkpoint"), std::string::npos) << resumed.err;
+  const auto ardupilot_x500 = Tune(dir / "ap", {"--problem", "cascade_px4_x500", "--firmware", "ardupilot"});
+  EXPECT_EQ(ardupilot_x500.code, 1);
+  EXPECT_NE(ardupilot_x500.err.find("PSC_ACCZ_FF = 0.584892 (range [0, 0.5]), which no gain changes"),
+            std::string::npos)
+      << ardupilot_x500.err;
+  EXPECT_EQ(Tune(dir / "bad", {"--firmware", "inav"}).code, 2);
+}
+
+}  // namespace
+}  // namespace quadtune::app

@@ -193,3 +193,32 @@ TEST(FirmwareSearch, ProblemFilesNameTheFirmwareOrTheGainsThrustFormDoes) {
 
 }  // namespace
 }  // namespace quadtune
+
+namespace quadtune {
+namespace {
+
+// The inverse of export's conversion: gains set from firmware values convert back to those values.
+TEST(FirmwareGains, DefaultsSetAsGainsExportAsTheDefaults) {
+  const Problem problem = Bundled("cascade_px4_x500");
+  for (const Firmware firmware : {Firmware::kPx4, Firmware::kArduPilot, Firmware::kBetaflight}) {
+    CascadeParams gains = std::get<CascadeParams>(problem.initial);
+    const auto defaults = FirmwareDefaults(firmware);
+    const std::vector<std::string> set = SetGainsFromFirmwareValues(firmware, gains, problem.airframe, defaults);
+    EXPECT_GE(set.size(), firmware == Firmware::kBetaflight ? 9u : 20u) << FirmwareKey(firmware);
+    int checked = 0;
+    for (const FirmwareParameter& p : FirmwareValues(firmware, gains, problem.airframe)) {
+      const auto it = defaults.find(p.name);
+      const bool from_a_gain = std::any_of(set.begin(), set.end(), [&](const std::string& line) {
+        return line.find(" from " + p.name + " ") != std::string::npos;
+      });
+      if (it == defaults.end() || !from_a_gain) continue;
+      EXPECT_NEAR(std::isnan(p.unrounded) ? p.value : p.unrounded, it->second, 1e-9 * std::max(1.0, std::fabs(it->second)))
+          << FirmwareKey(firmware) << " " << p.name;
+      ++checked;
+    }
+    EXPECT_EQ(checked, static_cast<int>(set.size())) << FirmwareKey(firmware);
+  }
+}
+
+}  // namespace
+}  // namespace quadtune
