@@ -30,6 +30,15 @@ void CascadeController::Reset() {
                                     .derivative_filter_hz = rate_limits.derivative_cutoff_rad_s / (2.0 * M_PI)});
   }
   ardupilot_limits_ = {};
+  // thrust_form px4: PX4's RateControl in the simulator's units (K = 1, FF = 0, INT_LIM = integrator_limit,
+  // D through the 2nd-order Butterworth at derivative_cutoff, which export writes as IMU_DGYRO_CUTOFF),
+  // and no output clamp: PX4 has none, its allocator saturates.
+  std::array<Px4RateAxis, 3> px4_axes;
+  for (int i = 0; i < 3; ++i) {
+    px4_axes[static_cast<std::size_t>(i)] = {.p = gains[i]->kp, .i = gains[i]->ki, .d = gains[i]->kd, .ff = 0.0,
+                                             .k = 1.0, .integrator_limit = rate_limits.integrator_limit};
+  }
+  px4_rate_law_ = Px4RateLaw(px4_axes, rates.rate_hz, rate_limits.derivative_cutoff_rad_s / (2.0 * M_PI));
   tick_ = 0;
   thrust_and_tilt_ = {};
   actuation_.Reset();
@@ -80,6 +89,8 @@ Eigen::Vector4d CascadeController::Update(const PlantState& state, const Setpoin
     for (int i = 0; i < 3; ++i) {
       u[i] = ardupilot_rate_pid_[i].Update(telemetry_.rate_sp_B_rad_s[i], state.rate_B_rad_s[i], dt, limited[i]);
     }
+  } else if (params_.velocity.thrust_form == ThrustForm::kPx4) {
+    u = px4_rate_law_.Update(telemetry_.rate_sp_B_rad_s, state.rate_B_rad_s);
   } else {
     for (int i = 0; i < 3; ++i) u[i] = rate_pid_[i].Update(telemetry_.rate_sp_B_rad_s[i], state.rate_B_rad_s[i]);
   }

@@ -72,6 +72,7 @@ class CascadeController {
   Actuation actuation_;
   Px4Allocation px4_allocation_;  // velocity_pid.thrust_form px4: PX4's allocator instead of the Mixer's
   Eigen::Vector4d px4_command_ = Eigen::Vector4d::Zero();
+  Px4RateLaw px4_rate_law_;  // ... and PX4's rate law (D through IMU_DGYRO_CUTOFF's Butterworth) instead of rate_pid_
   ArduPilotMotors ardupilot_motors_;  // velocity_pid.thrust_form ardupilot: AP_MotorsMatrix instead of the Mixer
   AcPid ardupilot_rate_pid_[3];        // ... and AC_PID rate loops (FLTT, limit freeze) instead of rate_pid_
   ArduPilotMotorLimits ardupilot_limits_{};  // ... the motors' limit flags of the last output

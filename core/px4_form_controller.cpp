@@ -164,7 +164,7 @@ Eigen::Vector4d Px4Allocation::RotorSpeeds(const Eigen::Vector4d& u) const {
 
 // ---- the controller ----
 
-void Px4FormController::Butterworth2::Set(double sample_hz, double cutoff_hz) {
+void Px4RateLaw::Butterworth2::Set(double sample_hz, double cutoff_hz) {
   d1 = d2 = 0.0;
   if (!(cutoff_hz > 0.0) || cutoff_hz >= sample_hz / 2.0) {  // disabled: pass through
     b0 = 1.0;
@@ -180,7 +180,7 @@ void Px4FormController::Butterworth2::Set(double sample_hz, double cutoff_hz) {
   a2 = (1.0 - 2.0 * std::cos(M_PI / 4.0) * ohm + ohm * ohm) / c;
 }
 
-double Px4FormController::Butterworth2::Apply(double x) {  // direct form II
+double Px4RateLaw::Butterworth2::Apply(double x) {  // direct form II
   const double d0 = x - d1 * a1 - d2 * a2;
   const double y = d0 * b0 + d1 * b1 + d2 * b2;
   d2 = d1;
@@ -202,10 +202,7 @@ void Px4FormController::Reset() {
   attitude_sp_ = Eigen::Vector4d(1, 0, 0, 0);
   collective_ = p_.hover_thrust;
   rate_sp_.setZero();
-  rate_integral_.setZero();
-  previous_rate_.setZero();
-  first_rate_ = true;
-  for (auto& f : accel_filter_) f.Set(rates_.rate_hz, p_.angular_accel_cutoff_hz);
+  rate_law_ = Px4RateLaw({p_.roll_rate, p_.pitch_rate, p_.yaw_rate}, rates_.rate_hz, p_.angular_accel_cutoff_hz);
   yaw_torque_filtered_ = 0.0;
   tick_ = 0;
   telemetry_ = {};
@@ -315,28 +312,44 @@ void Px4FormController::AttitudeControl(const PlantState& state) {
   telemetry_.rate_sp_B_rad_s = rate_sp_;
 }
 
+Px4RateLaw::Px4RateLaw(const std::array<Px4RateAxis, 3>& axes, double rate_hz, double accel_cutoff_hz)
+    : axes_(axes), dt_s_(1.0 / rate_hz), rate_hz_(rate_hz), accel_cutoff_hz_(accel_cutoff_hz) {
+  Reset();
+}
+
+void Px4RateLaw::Reset() {
+  integral_.setZero();
+  previous_rate_.setZero();
+  first_ = true;
+  for (auto& f : accel_filter_) f.Set(rate_hz_, accel_cutoff_hz_);
+}
+
 // RateControl::update and updateIntegral (MulticopterRateControl folds K into P, I and D).
-Eigen::Vector3d Px4FormController::RateControl(const PlantState& state) {
-  const double dt = 1.0 / rates_.rate_hz;
-  const Eigen::Vector3d& rate = state.rate_B_rad_s;
-  if (first_rate_) {
+Eigen::Vector3d Px4RateLaw::Update(const Eigen::Vector3d& rate_sp, const Eigen::Vector3d& rate) {
+  const double dt = dt_s_;
+  if (first_) {
     previous_rate_ = rate;
-    first_rate_ = false;
+    first_ = false;
   }
   Eigen::Vector3d angular_accel;
   for (int i = 0; i < 3; ++i) angular_accel[i] = accel_filter_[i].Apply((rate[i] - previous_rate_[i]) / dt);
   previous_rate_ = rate;
-  const Px4RateAxis* axes[] = {&p_.roll_rate, &p_.pitch_rate, &p_.yaw_rate};
   Eigen::Vector3d torque;
   for (int i = 0; i < 3; ++i) {
-    const Px4RateAxis& a = *axes[i];
-    const double error = rate_sp_[i] - rate[i];
-    torque[i] = a.k * a.p * error + rate_integral_[i] - a.k * a.d * angular_accel[i] + a.ff * rate_sp_[i];
+    const Px4RateAxis& a = axes_[static_cast<std::size_t>(i)];
+    const double error = rate_sp[i] - rate[i];
+    torque[i] = a.k * a.p * error + integral_[i] - a.k * a.d * angular_accel[i] + a.ff * rate_sp[i];
     double i_factor = error / (400.0 * M_PI / 180.0);
     i_factor = std::max(0.0, 1.0 - i_factor * i_factor);
-    const double integral = rate_integral_[i] + i_factor * a.k * a.i * error * dt;
-    if (std::isfinite(integral)) rate_integral_[i] = std::clamp(integral, -a.integrator_limit, a.integrator_limit);
+    const double integral = integral_[i] + i_factor * a.k * a.i * error * dt;
+    if (std::isfinite(integral)) integral_[i] = std::clamp(integral, -a.integrator_limit, a.integrator_limit);
   }
+  return torque;
+}
+
+Eigen::Vector3d Px4FormController::RateControl(const PlantState& state) {
+  const double dt = 1.0 / rates_.rate_hz;
+  Eigen::Vector3d torque = rate_law_.Update(rate_sp_, state.rate_B_rad_s);
   if (p_.yaw_torque_cutoff_hz > 0.0) {  // MC_YAW_TQ_CUTOFF
     yaw_torque_filtered_ += AlphaForCutoff(dt, p_.yaw_torque_cutoff_hz) * (torque.z() - yaw_torque_filtered_);
     torque.z() = yaw_torque_filtered_;

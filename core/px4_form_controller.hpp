@@ -14,6 +14,8 @@
 // (a position setpoint reaches PositionControl directly, as in Offboard mode).
 #pragma once
 
+#include <array>
+
 #include <Eigen/Core>
 
 #include "core/airframe.hpp"
@@ -30,6 +32,32 @@ struct Px4RateAxis {
   double ff = 0.0;                 ///< MC_*RATE_FF [1/(rad/s)]
   double k = 1.0;                  ///< MC_*RATE_K (scales P, I, D, not FF nor the limit)
   double integrator_limit = 0.3;   ///< MC_RR/PR/YR_INT_LIM [normalised torque]
+};
+
+/// PX4's rate law (mc_rate_control RateControl::update and updateIntegral) for the three body axes, with
+/// D on the measured angular acceleration through IMU_DGYRO_CUTOFF's 2nd-order Butterworth
+/// (math::LowPassFilter2p): τ = K·(P e + I − D ω̇) + FF ω_sp, I += φ(e)·K·I·e·dt with
+/// φ = max(0, 1 − (e / 400 deg/s)²), |I| ≤ INT_LIM. The units are the gains' (normalised torque in PX4;
+/// rad/s² in the cascade's velocity_pid.thrust_form px4, whose rate loop is this law).
+class Px4RateLaw {
+ public:
+  Px4RateLaw() = default;
+  Px4RateLaw(const std::array<Px4RateAxis, 3>& axes, double rate_hz, double accel_cutoff_hz);
+  void Reset();
+  Eigen::Vector3d Update(const Eigen::Vector3d& rate_sp, const Eigen::Vector3d& rate);
+
+ private:
+  struct Butterworth2 {  // PX4 math::LowPassFilter2p, direct form II
+    double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0, d1 = 0, d2 = 0;
+    void Set(double sample_hz, double cutoff_hz);
+    double Apply(double x);
+  };
+  std::array<Px4RateAxis, 3> axes_{};
+  double dt_s_ = 0.0, rate_hz_ = 0.0, accel_cutoff_hz_ = 0.0;
+  Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d previous_rate_ = Eigen::Vector3d::Zero();
+  bool first_ = true;
+  Butterworth2 accel_filter_[3];
 };
 
 /// The PX4 parameters the form controller reads, in SI units; defaults are PX4's (current main).
@@ -104,11 +132,6 @@ class Px4FormController {
   void set_measured_tilt_thrust(bool on) { measured_tilt_thrust_ = on; }
 
  private:
-  struct Butterworth2 {  // PX4 math::LowPassFilter2p
-    double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0, d1 = 0, d2 = 0;
-    void Set(double sample_hz, double cutoff_hz);
-    double Apply(double x);
-  };
   void PositionControl(const PlantState& state, const Setpoint& setpoint, const Eigen::Vector3d& injection);
   void AttitudeControl(const PlantState& state);
   Eigen::Vector3d RateControl(const PlantState& state);
@@ -127,10 +150,7 @@ class Px4FormController {
   double collective_ = 0.0;
   // Rate-loop memory.
   Eigen::Vector3d rate_sp_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d rate_integral_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d previous_rate_ = Eigen::Vector3d::Zero();
-  bool first_rate_ = true;
-  Butterworth2 accel_filter_[3];
+  Px4RateLaw rate_law_;
   double yaw_torque_filtered_ = 0.0;
   bool measured_tilt_thrust_ = false;
   long tick_ = 0;

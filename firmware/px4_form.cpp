@@ -278,16 +278,21 @@ Px4Conversion ConvertToPx4(const CascadeParams& g, const Airframe& airframe, con
     n.push_back("    its allocator by lowering thrust, then roll/pitch, then yaw (MC_AIRMODE 0).");
   } else {
     n.push_back("  - thrust_form px4 flies PX4's velocity loop (anti-windup, MPC_THR_MIN/MAX/XY_MARG 0.12/1/0.3),");
-    n.push_back("    attitude law (MC_YAW_WEIGHT 0.4, MC_*RATE_MAX 220/220/200 deg/s) and allocator (MC_AIRMODE 0)");
-    n.push_back("    with PX4's defaults of those parameters, which this file writes.");
+    n.push_back("    attitude law (MC_YAW_WEIGHT 0.4, MC_*RATE_MAX 220/220/200 deg/s), rate law (D through the");
+    n.push_back("    IMU_DGYRO_CUTOFF Butterworth, I scaled by 1 - (e / 400 deg/s)^2, no output limit) and allocator");
+    n.push_back("    (MC_AIRMODE 0) with PX4's defaults of those parameters, which this file writes.");
   }
-  n.push_back("  - The simulator's rate-PID output limit (" + Short(g.rate_limits.output_limit) + " rad/s^2 = " +
-              Short(g.rate_limits.output_limit / A.x()) + " normalised roll torque); PX4 scales the rate I gain by");
-  n.push_back("    1 - (e / 400 deg/s)^2.");
+  if (form != ThrustForm::kPx4) {  // thrust_form px4 flies PX4's RateControl (core/px4_form_controller Px4RateLaw)
+    n.push_back("  - The simulator's rate-PID output limit (" + Short(g.rate_limits.output_limit) + " rad/s^2 = " +
+                Short(g.rate_limits.output_limit / A.x()) + " normalised roll torque); PX4 scales the rate I gain by");
+    n.push_back("    1 - (e / 400 deg/s)^2.");
+  }
   if (form != ThrustForm::kPx4) {
     n.push_back("  - Tilt limit: the simulator limits roll and pitch each, PX4 the total tilt (MPC_TILTMAX_AIR).");
   }
-  n.push_back("  - D filters: simulator first-order; IMU_DGYRO_CUTOFF is a 2nd-order Butterworth at the same corner.");
+  if (form != ThrustForm::kPx4) {
+    n.push_back("  - D filters: simulator first-order; IMU_DGYRO_CUTOFF is a 2nd-order Butterworth at the same corner.");
+  }
   n.push_back("  - Loop rates: simulator rate/attitude/position " + Short(g.loop_rates_hz.rate_hz) + "/" +
               Short(g.loop_rates_hz.attitude_hz) + "/" + Short(g.loop_rates_hz.position_hz) +
               " Hz; PX4 runs the rate loop at IMU_GYRO_RATEMAX");
