@@ -430,3 +430,24 @@ TEST(Sha256, KnownDigests) {
 
 }  // namespace
 }  // namespace quadtune::app
+
+namespace quadtune::app {
+namespace {
+
+TEST(ProblemFile, FirmwareKeys) {
+  ScratchDir dir;
+  const std::string text = DefaultText();
+  const auto unknown = Error(dir, Replace(text, "name: dclipid_paper", "name: dclipid_paper\nfirmware: inav"));
+  ExpectAt(unknown, "firmware: inav", "firmware");
+  ExpectContains(unknown, "expected px4, ardupilot, betaflight or none, found 'inav'");
+  const auto cutoff = Error(dir, Replace(text, "name: dclipid_paper", "name: dclipid_paper\nfirmware_gyro_cutoff_hz: 40"));
+  ExpectAt(cutoff, "firmware_gyro_cutoff_hz", "firmware_gyro_cutoff_hz");
+  ExpectContains(cutoff, "expected a firmware: px4, ardupilot or betaflight beside it");
+  // Named, it is read as it is; the DCLIPID gains are refused for PX4 only when tuning (firmware/search_space).
+  const auto path = WriteFile(dir / "named.yaml", Replace(text, "name: dclipid_paper",
+                                                          "name: dclipid_paper\nfirmware: none"));
+  EXPECT_EQ(ReadProblemFile(path).problem.firmware, Firmware::kNone);
+}
+
+}  // namespace
+}  // namespace quadtune::app
