@@ -64,8 +64,10 @@ bool Holds(const FirmwareParameter& p) {
   const bool lost = p.unrounded > 0.0 && p.value == 0.0;
   return p.value >= p.min && p.value <= p.max && !lost;
 }
-// The smallest value a rounded parameter keeps (a positive gain must round to at least 1).
-double SmallestHeld(const FirmwareParameter& p) { return std::isnan(p.unrounded) ? p.min : std::max(p.min, 0.5); }
+// The smallest value the search may give a parameter the firmware rounds to a whole number: 10, where
+// the rounding moves it by at most 5 % (what export warns beyond), so that the firmware flies what was
+// simulated; below, a Betaflight gain rounds to a coarse step or to 0.
+double SmallestHeld(const FirmwareParameter& p) { return std::isnan(p.unrounded) ? p.min : std::max(p.min, 10.0); }
 
 std::string RangeText(const FirmwareParameter& p) { return "[" + Short(p.min) + ", " + Short(p.max) + "]"; }
 
@@ -290,7 +292,7 @@ void FixUnsearchedValues(Problem& p, SearchedSet& searched, std::vector<std::str
       double to = std::clamp(v, r.lower, r.upper);
       if (!std::isnan(fp.unrounded)) {  // a whole firmware value, so that the simulator flies what it will
         const auto [slope, offset] = r.affine[static_cast<std::size_t>(at - r.moved.begin())];
-        const double whole = std::clamp(std::round(slope * to + offset), std::max(fp.min, 1.0), fp.max);
+        const double whole = std::clamp(std::round(slope * v + offset), std::max(fp.min, 1.0), fp.max);
         to = (whole - offset) / slope;
       }
       to = NudgedInsideMoved(p.firmware, gains, p.airframe, f.key, searched.Followers(f.key), r.moved, to,
