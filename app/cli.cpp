@@ -17,6 +17,7 @@
 #include "io/logs/flight_log.hpp"
 #include "app/simulate_command.hpp"
 #include "app/tune_command.hpp"
+#include "app/validate_command.hpp"
 
 namespace quadtune::app {
 namespace {
@@ -33,6 +34,7 @@ constexpr Command kCommands[] = {
     {"identify", "fit motor/ESC lag and delay from a thrust-stand or flight log (Ceres)"},
     {"export", "write gains as a PX4, ArduPilot, Betaflight or C parameter file"},
     {"log", "look into a flight log (PX4 ULog, ArduPilot DataFlash, blackbox CSV): info, csv, params, airframe"},
+    {"validate", "how likely are gains to fail: Monte-Carlo over the dispersed airframes of a problem"},
     {"init", "write a tuning problem for an airframe and the firmware that will fly the gains (PX4, ArduPilot, Betaflight)"},
 };
 
@@ -93,6 +95,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (command == "compare") return RunCompare(rest, out, err);
     if (command == "log") return RunLog(rest, std::cin, out, err);
     if (command == "init") return RunInit(rest, out, err);
+    if (command == "validate") return RunValidate(rest, out, err);
     throw UsageError("expected a command (" + CommandNames() + "), found " + Quoted(command));
   } catch (const UsageError& e) {
     err << "quadtune " << (command.starts_with("-") ? "" : command + " ") << "usage: " << e.what() << " (see quadtune "

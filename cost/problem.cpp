@@ -78,6 +78,7 @@ void Problem::Validate() const {
   }
   const Spread& s = spread;
   if (s.samples < 0 || s.samples > 1000) throw std::invalid_argument("spread.samples: expected 0..1000");
+  if (s.first_sample < 0) throw std::invalid_argument("spread.first_sample: expected 0 or more");
   for (double f : {s.mass_fraction, s.inertia_fraction, s.thrust_coefficient_fraction,
                    s.motor_time_constant_fraction, s.motor_delay_fraction}) {
     if (!(f >= 0.0 && f < 1.0)) throw std::invalid_argument("spread: expected fractions in [0, 1)");
@@ -131,7 +132,7 @@ std::vector<Airframe> SpreadAirframes(const Airframe& nominal, const Spread& spr
   std::vector<Airframe> airframes;
   if (spread.include_nominal || spread.samples == 0) airframes.push_back(nominal);
   for (int k = 0; k < spread.samples; ++k) {
-    Random random(Random::Derive(spread.seed, static_cast<std::uint64_t>(k)));
+    Random random(Random::Derive(spread.seed, static_cast<std::uint64_t>(spread.first_sample + k)));
     const bool normal = spread.distribution == Spread::Distribution::kNormal;
     auto factor = [&](double fraction) {
       const double delta = normal ? fraction * random.Normal() : random.Uniform(-fraction, fraction);

@@ -43,6 +43,9 @@ struct Spread {
   bool airframe_from_identified_intervals = false;  ///< inertia, c_T, c_Q from the airframe's *_ci95
   std::uint64_t seed = 1;
   bool include_nominal = true;  ///< fly the nominal airframe too
+  /// Index of the first perturbed airframe: sample k draws from its own stream (seed, k), so samples
+  /// first_sample .. first_sample + samples − 1 are the same whatever the batch they are drawn in.
+  int first_sample = 0;
 };
 
 /// Limits a tuning must respect; violated limits add a penalty (and are reported as constraints).

@@ -64,10 +64,11 @@ bool Holds(const FirmwareParameter& p) {
   const bool lost = p.unrounded > 0.0 && p.value == 0.0;
   return p.value >= p.min && p.value <= p.max && !lost;
 }
-// The smallest value the search may give a parameter the firmware rounds to a whole number: 10, where
-// the rounding moves it by at most 5 % (what export warns beyond), so that the firmware flies what was
-// simulated; below, a Betaflight gain rounds to a coarse step or to 0.
-double SmallestHeld(const FirmwareParameter& p) { return std::isnan(p.unrounded) ? p.min : std::max(p.min, 10.0); }
+// The smallest value the search may give a parameter the firmware rounds to a whole number: 0.5, so
+// that a positive gain does not round to 0 (Betaflight would lose it). Small whole numbers are coarse
+// steps (a 0.8 flown as 1), which export warns about beyond 5 %; a floor at 10 to avoid that made the
+// margin limits unreachable for LOG00258's yaw (its optimum I is below 1 in Betaflight's units).
+double SmallestHeld(const FirmwareParameter& p) { return std::isnan(p.unrounded) ? p.min : std::max(p.min, 0.5); }
 
 std::string RangeText(const FirmwareParameter& p) { return "[" + Short(p.min) + ", " + Short(p.max) + "]"; }
 
