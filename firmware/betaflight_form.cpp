@@ -67,6 +67,18 @@ BetaflightConversion ConvertToBetaflight(const CascadeParams& g, const Airframe&
     }
   }
 
+  // The D-term low-pass: the simulator's first-order D filter is Betaflight's PT1 dterm_lpf1 (its default
+  // type), held static by dyn_min = dyn_max; the second stage off, as the simulator has one.
+  const double dterm_hz = g.rate_limits.derivative_cutoff_rad_s / (2.0 * M_PI);
+  const std::string dterm_how = "rate_pid.derivative_cutoff_rad_s " + Short(g.rate_limits.derivative_cutoff_rad_s) +
+                                " / 2 pi = " + Short(dterm_hz) + " Hz, rounded";
+  for (const char* name : {"dterm_lpf1_static_hz", "dterm_lpf1_dyn_min_hz", "dterm_lpf1_dyn_max_hz"}) {
+    plan.parameters.push_back({.name = name, .value = std::round(dterm_hz), .type = ParameterType::kInt, .min = 0.0,
+                               .max = 1000.0, .unit = "Hz", .derivation = dterm_how, .unrounded = dterm_hz});
+  }
+  plan.parameters.push_back({.name = "dterm_lpf2_static_hz", .value = 0.0, .type = ParameterType::kInt, .min = 0.0,
+                             .max = 1000.0, .unit = "Hz", .derivation = "0 (off): the simulator has one D low-pass"});
+
   std::vector<std::string>& n = plan.notes;
   n.push_back("Conversion from the simulator's cascade rate loop to Betaflight (quadtune docs/firmware.md section 3), airframe '" +
               airframe.name + "':");
@@ -89,9 +101,9 @@ BetaflightConversion ConvertToBetaflight(const CascadeParams& g, const Airframe&
   n.push_back("  - The simulator's rate integrator limit (" + Short(g.rate_limits.integrator_limit) +
               " rad/s^2) and output limit (" + Short(g.rate_limits.output_limit) +
               " rad/s^2): Betaflight uses iterm_limit and pidsum_limit (defaults kept).");
-  n.push_back("  - D filters: the simulator's first-order " + Short(g.rate_limits.derivative_cutoff_rad_s) +
-              " rad/s (" + Short(g.rate_limits.derivative_cutoff_rad_s / (2.0 * M_PI)) +
-              " Hz) D low-pass is not written (dterm_lpf1_static_hz etc. kept).");
+  n.push_back("  - D filter: the simulator's first-order D low-pass is written as a static PT1 dterm_lpf1 (the");
+  n.push_back("    dynamic one, which follows the throttle, is held at the same cut-off; dterm_lpf2 off). Betaflight's");
+  n.push_back("    gyro filters (gyro_lpf1/2, dynamic notch, RPM filter) are the problem's sensors, not written here.");
   return c;
 }
 

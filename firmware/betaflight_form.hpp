@@ -8,7 +8,8 @@
 // Γ ∈ [0, 1] spanning [Ω_min, Ω_max] when it has none) a command fraction δΓ changes a rotor's thrust by
 // 2·c_T·Ω_hover·k·δΓ about hover, so one unit of PID sum/1000 is a torque G = Σ|lever_i|·2·c_T·Ω_hover·k
 // and an angular acceleration A = G/J. Then P = K_p,sim/A · 1000 / (0.032029·180/π), and so on, rounded
-// to Betaflight's integers (P, I, D ≤ 250, F ≤ 1000). Only the rate loop is exported.
+// to Betaflight's integers (P, I, D ≤ 250, F ≤ 1000). Only the rate loop is exported, with its D-term
+// low-pass (dterm_lpf1 as a static PT1, the simulator's first-order D filter).
 #pragma once
 
 #include <filesystem>
@@ -27,7 +28,7 @@ inline constexpr double kBetaflightYawIScale = 2.5;
 inline constexpr double kBetaflightMixerScaling = 1000.0;
 
 struct BetaflightConversion {
-  ExportPlan plan;                      ///< p_roll … f_yaw, rounded
+  ExportPlan plan;                      ///< p_roll … f_yaw and the dterm_lpf cut-offs, rounded
   Eigen::Vector3d angular_acceleration_per_unit;  ///< A (roll, pitch, yaw) [rad/s² per unit PID sum/1000]
 };
 

@@ -403,9 +403,13 @@ std::map<std::string, double, std::less<>> FirmwareDefaults(Firmware firmware) {
     const ArduPilotParameters defaults;
     for (const ArduPilotParameterSpec& spec : ArduPilotTable()) values[spec.name] = spec.get(defaults);
   } else if (firmware == Firmware::kBetaflight) {
-    // src/main/pg/pid.c (Betaflight 4.4) pidProfile defaults: roll 45/80/40, pitch 47/84/46, yaw 45/80/0, F 120/125/120.
-    values = {{"p_roll", 45}, {"i_roll", 80},   {"d_roll", 40}, {"f_roll", 120}, {"p_pitch", 47}, {"i_pitch", 84},
-              {"d_pitch", 46}, {"f_pitch", 125}, {"p_yaw", 45},  {"i_yaw", 80},   {"d_yaw", 0},    {"f_yaw", 120}};
+    // src/main/pg/pid.c (Betaflight 4.4) pidProfile defaults: roll 45/80/40, pitch 47/84/46, yaw 45/80/0, F 120/125/120;
+    // the D-term lpf1 at 75 Hz (its dynamic range 75-150 Hz starts there), lpf2 150 Hz.
+    values = {{"p_roll", 45},  {"i_roll", 80},  {"d_roll", 40},  {"f_roll", 120},
+              {"p_pitch", 47}, {"i_pitch", 84}, {"d_pitch", 46}, {"f_pitch", 125},
+              {"p_yaw", 45},   {"i_yaw", 80},   {"d_yaw", 0},    {"f_yaw", 120},
+              {"dterm_lpf1_static_hz", 75}, {"dterm_lpf1_dyn_min_hz", 75}, {"dterm_lpf1_dyn_max_hz", 150},
+              {"dterm_lpf2_static_hz", 150}};
   }
   return values;
 }

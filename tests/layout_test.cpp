@@ -60,9 +60,10 @@ std::string Describe(const std::vector<Violation>& violations) {
   return text;
 }
 
-// Printing and file formats belong above optimize/; the command line belongs to app/ only.
-const std::set<std::string> kNoFrontEnd = {"yaml-cpp", "boost", "iostream", "fstream"};
-const std::set<std::string> kNoCommandLine = {"boost"};
+// Printing and file formats belong above optimize/; the command line (Boost.Program_options) belongs to
+// app/ only. Boost's header-only maths (boost/math: the beta quantiles of optimize/validation) is allowed.
+const std::set<std::string> kNoFrontEnd = {"yaml-cpp", "boost/program_options", "iostream", "fstream"};
+const std::set<std::string> kNoCommandLine = {"boost/program_options"};
 
 TEST(Layout, EachFolderIncludesOnlyTheFoldersBeforeIt) {
   const std::map<std::string, std::set<std::string>> allowed = {
@@ -93,7 +94,7 @@ TEST(Layout, LayersBelowTheFileFormatsNeitherReadFilesNorPrint) {
 
 TEST(Layout, FlightLogReadersStandAlone) {
   // They may open files (<fstream>) but print nothing (<iostream>) and know no command line.
-  const auto violations = IncludesOutside("io/logs", {"io"}, {"yaml-cpp", "boost", "iostream"});
+  const auto violations = IncludesOutside("io/logs", {"io"}, {"yaml-cpp", "boost", "iostream"});  // no Boost at all
   EXPECT_TRUE(violations.empty()) << Describe(violations);
   for (const auto& entry : std::filesystem::directory_iterator(test::SourceDir() / "io/logs")) {
     std::ifstream in(entry.path());
