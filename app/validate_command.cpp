@@ -142,8 +142,21 @@ std::string SummaryJson(const ValidationResult& r, const std::string& gains, con
   return out.str() + "\n";
 }
 
+// One case alone (--sample K): its draws and each run.
+void PrintCase(std::ostream& out, const ValidationCase& c) {
+  out << "case " << c.sample << ":";
+  for (const auto& [name, value] : Named(c.quantities)) out << " " << name << " " << Format("%.6g", value);
+  out << "\n";
+  for (const RunCost& run : c.runs) {
+    out << Format("  %-12s cost %-10.4g overshoot %6.3g %%  saturated %5.3g %%%s\n", run.scenario.c_str(), run.cost,
+                  run.overshoot_percent, 100.0 * run.saturated_fraction, run.diverged ? "  DIVERGED" : "");
+  }
+  out << (c.failed ? "FAILED: " + c.why : std::string("passed: no run diverged or broke a hard limit")) << "\n";
+}
+
 void PrintReport(std::ostream& out, const ValidationResult& r, const std::string& repeat) {
   const int n = static_cast<int>(r.cases.size());
+  if (n == 1) return PrintCase(out, r.cases.front());
   out << Format("validate: %d cases, %d failed: failure probability %.4g (95 %% Clopper-Pearson interval [%.4g, %.4g]), "
                 "%.1f s\n",
                 n, r.failures, r.failure_probability, r.lower_95, r.upper_95, r.wall_time_s);
@@ -171,9 +184,19 @@ void PrintReport(std::ostream& out, const ValidationResult& r, const std::string
   });
   worst.resize(std::min<std::size_t>(worst.size(), 5));
   out << "worst cases (failed first, then by cost; replay one: " << repeat << " --sample K):\n";
+  // Only the quantities this problem disperses.
+  const auto first = Named(r.cases.front().quantities);
+  std::vector<bool> varies(first.size(), false);
+  for (const ValidationCase& c : r.cases) {
+    const auto q = Named(c.quantities);
+    for (std::size_t i = 0; i < q.size(); ++i) varies[i] = varies[i] || q[i].second != first[i].second;
+  }
   for (const ValidationCase* c : worst) {
     out << Format("  sample %-7d cost %-10.4g", c->sample, c->cost);
-    for (const auto& [name, value] : Named(c->quantities)) out << " " << name << " " << Format("%.4g", value);
+    const auto q = Named(c->quantities);
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      if (varies[i]) out << " " << q[i].first << " " << Format("%.4g", q[i].second);
+    }
     out << (c->failed ? "  FAILED: " + c->why : std::string("")) << "\n";
   }
 }

@@ -1,0 +1,27 @@
+// Cases per second of `quadtune validate` on the default problem (dclipid_paper: the paper's step and
+// sine, DCLIPID) with its bundled gains, on 1 and 2 threads: ValidateGains alone (loading and reports
+// excluded). The goal: 10 000 cases in 30 s on 2 cores, i.e. 333 cases/s.
+#include <benchmark/benchmark.h>
+
+#include "io/gains_file.hpp"
+#include "io/problem_file.hpp"
+#include "optimize/validation.hpp"
+
+namespace quadtune {
+namespace {
+
+void BM_Validate_DefaultProblem(benchmark::State& state) {
+  const ProblemFile file = ReadProblemFile(DefaultProblemPath());
+  const GainsFile gains = ReadGainsFile(DefaultProblemPath().parent_path() / "../gains/dclipid_paper_table1.yaml", "dclipid");
+  ValidationOptions options;
+  options.samples = 1000;
+  options.threads = static_cast<int>(state.range(0));
+  int failures = 0;
+  for (auto _ : state) failures = ValidateGains(file.problem, gains.params, options).failures;
+  state.SetItemsProcessed(state.iterations() * options.samples);  // items/s: cases per second
+  state.counters["failures"] = failures;
+}
+BENCHMARK(BM_Validate_DefaultProblem)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+}  // namespace quadtune
