@@ -34,12 +34,15 @@ std::optional<po::variables_map> ParseCommandLine(const std::vector<std::string>
     out << help;
     return std::nullopt;
   }
-  // Boost reads "nan", "inf" and "-inf" as numbers; no number of any command means them.
+  // Boost reads "nan", "inf" and "-inf" as numbers; no number of any command means them. An empty text
+  // means nothing either: `--out ''` wrote into the current folder (identify) or failed naming no file.
   for (const auto& [name, value] : vm) {
     const double* number = boost::any_cast<double>(&value.value());
     if (number && !std::isfinite(*number)) {
       throw UsageError("--" + name + ": expected a finite number, found " + ShortestText(*number));
     }
+    const std::string* text = boost::any_cast<std::string>(&value.value());
+    if (text && text->empty()) throw UsageError("--" + name + ": expected a value, found an empty one ('')");
   }
   return vm;
 }

@@ -48,7 +48,7 @@ std::map<std::string, double> LastRow(const std::filesystem::path& path) {
 TEST(Cli, HelpListsEveryCommand) {
   const auto run = Cli({"--help"});
   EXPECT_EQ(run.code, kExitOk);
-  for (const char* command : {"simulate", "tune", "compare", "identify", "export"}) {
+  for (const char* command : {"simulate", "tune", "compare", "identify", "export", "log", "init", "validate"}) {
     const std::string row = std::string("\n  ") + command + " ";
     EXPECT_NE(run.out.find(row), std::string::npos) << command;
   }
@@ -107,6 +107,24 @@ TEST(Cli, AnUnexpectedArgumentIsAUsageErrorInEveryCommand) {
     EXPECT_EQ(run.err.rfind("quadtune " + args.front() + " usage: unexpected argument 'extra': expected options only (--name value)", 0), 0u)
         << run.err;
   }
+}
+
+// `--out ''` (or any empty value) is a usage error in every command: identify wrote into the current
+// folder with exit 0, the others failed naming no file.
+TEST(Cli, AnEmptyValueIsAUsageErrorInEveryCommand) {
+  ScratchDir dir;
+  const std::string missing = (dir / "missing.yaml").string();
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"simulate", "--out", ""}, {"tune", "--problem", missing, "--out", ""},
+        {"identify", "--log", missing, "--out", ""}, {"log", "csv", missing, "--topic", "a", "--out", ""},
+        {"export", "--gains", missing, "--airframe", missing, "--format", "px4", "--out", ""},
+        {"validate", "--gains", missing, "--problem", missing, "--out", ""},
+        {"init", "--airframe", missing, "--firmware", "px4", "--out", ""}, {"simulate", "--airframe", ""}}) {
+    const auto run = Cli(args);
+    EXPECT_EQ(run.code, kExitUsage) << args.front() << ": " << run.err;
+    EXPECT_NE(run.err.find(": expected a value, found an empty one ('')"), std::string::npos) << run.err;
+  }
+  EXPECT_TRUE(dir.Entries().empty());
 }
 
 TEST(Cli, StepWritesOneRowPerMillisecond) {
