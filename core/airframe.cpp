@@ -28,7 +28,10 @@ void RequireInterval(const std::optional<Interval>& ci, const std::string& field
 }  // namespace
 
 void Airframe::Validate() const {
+  // Upper limits far above any multirotor: an absurd value (1e308 kg) is refused here, by name, instead of
+  // surfacing as an infinite hover speed blamed on another key.
   Require(std::isfinite(mass_kg) && mass_kg > 0.0, "mass_kg", "a positive mass", mass_kg);
+  Require(mass_kg <= 1e4, "mass_kg", "a mass up to 10000 kg", mass_kg);
   Require(std::isfinite(gravity_m_s2) && gravity_m_s2 > 0.0, "gravity_m_s2", "a positive value",
           gravity_m_s2);
   const char* axes[] = {"inertia_kg_m2.x", "inertia_kg_m2.y", "inertia_kg_m2.z"};
@@ -55,6 +58,8 @@ void Airframe::Validate() const {
   const MotorModel& m = motor;
   Require(std::isfinite(m.time_constant_s) && m.time_constant_s >= 0.0, "motor.time_constant_s",
           "a value >= 0", m.time_constant_s);
+  Require(m.time_constant_s <= 10.0 && m.time_constant_fall_s <= 10.0, "motor.time_constant_s",
+          "a motor time constant up to 10 s", std::max(m.time_constant_s, m.time_constant_fall_s));
   Require(std::isfinite(m.time_constant_fall_s) && m.time_constant_fall_s >= 0.0,
           "motor.time_constant_fall_s", "a value >= 0", m.time_constant_fall_s);
   Require(std::isfinite(m.delay_s) && m.delay_s >= 0.0 && m.delay_s <= 1.0, "motor.delay_s",

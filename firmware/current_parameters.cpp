@@ -11,6 +11,10 @@ namespace quadtune {
 
 CurrentFile ReadCurrentParameters(const std::string& format, const std::filesystem::path& path,
                                   int betaflight_profile) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw MakeInputError(path, 0, "--current", "a parameter file or a flight log", "a directory");
+  }
   const logs::LogFormat log_format =
       std::filesystem::is_regular_file(path) ? logs::DetectLogFileFormat(path) : logs::LogFormat::kUnknown;
   const bool ulog = log_format == logs::LogFormat::kUlog, dataflash = log_format == logs::LogFormat::kDataflash;

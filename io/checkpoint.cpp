@@ -47,10 +47,18 @@ Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string&
     : path_(std::move(path)) {
   const std::string first = CheckpointFirstLine(fingerprint), header = Header(names);
   if (mode == Mode::kResume) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path_, ec)) {
+      throw MakeInputError(path_, 0, "", "the checkpoint of a stopped run (to --resume it)", "a directory");
+    }
     std::ifstream in(path_, std::ios::binary);
     if (!in) throw MakeInputError(path_, 0, "", "the checkpoint of a stopped run (to --resume it)", "no such file");
     std::string line;
     std::getline(in, line);
+    if (line.ends_with('\r')) {  // an editor or a transfer changed the line ends: not another problem's
+      throw MakeInputError(path_, 1, "", "a checkpoint with the LF line ends tune writes",
+                           "CRLF line ends (convert it back, e.g. with dos2unix)");
+    }
     if (!line.starts_with("# quadtune tune checkpoint v1 fingerprint=")) {
       throw MakeInputError(path_, 1, "", "a quadtune tune checkpoint", Quoted(line, 60));
     }
@@ -105,7 +113,6 @@ Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string&
       complete = in.tellg();
     }
     in.close();
-    std::error_code ec;
     std::filesystem::resize_file(path_, static_cast<std::uintmax_t>(complete), ec);
     if (ec) throw MakeInputError(path_, 0, "", "a checkpoint we can write to", ec.message());
     out_.open(path_, std::ios::binary | std::ios::app);

@@ -265,5 +265,17 @@ TEST(ExportCurrent, EveryWriterIsReadBackByItsReader) {
   EXPECT_EQ(h.Find("n")->value, 3.0);
 }
 
+TEST(ExportCurrent, ADirectoryIsSaidToBeOne) {
+  ScratchDir dir;
+  std::filesystem::create_directories(dir / "params");
+  const auto run = Cli({"export", "--gains", Source("configs/gains/cascade_px4_x500.yaml"), "--airframe",
+                        Source("configs/airframes/px4_x500.yaml"), "--format", "px4", "--current",
+                        (dir / "params").string(), "--out", (dir / "x.params").string()});
+  EXPECT_EQ(run.code, 1);
+  EXPECT_NE(run.err.find("--current: expected a parameter file or a flight log, found a directory"), std::string::npos)
+      << run.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.params"));
+}
+
 }  // namespace
 }  // namespace quadtune::app

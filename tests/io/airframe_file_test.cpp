@@ -137,6 +137,19 @@ TEST(AirframeFile, NegativeMass) {
   EXPECT_EQ(LoadError(dir, text), At(dir, text, "mass_kg") + "mass_kg: expected a positive mass, found -1.5");
 }
 
+// An absurd value is refused by its own key and line (mass 1e308 used to be blamed on the motor's
+// maximum speed, line 37; a 1e308 s motor time constant was accepted).
+TEST(AirframeFile, AbsurdMassAndMotorLagAreRefusedByName) {
+  ScratchDir dir;
+  const std::string heavy = Replace(kValid, "mass_kg: 1.5", "mass_kg: 1e308");
+  EXPECT_EQ(LoadError(dir, heavy), At(dir, heavy, "mass_kg") + "mass_kg: expected a mass up to 10000 kg, found 1e+308");
+  const std::string slow = Replace(kValid, "time_constant_s: 0.02", "time_constant_s: 1e308");
+  ASSERT_NE(slow, kValid);
+  EXPECT_NE(LoadError(dir, slow).find("motor.time_constant_s: expected a motor time constant up to 10 s, found 1e+308"),
+            std::string::npos)
+      << LoadError(dir, slow);
+}
+
 TEST(AirframeFile, InertiaNotPositive) {
   ScratchDir dir;
   const std::string text = Replace(kValid, "  y: 0.01", "  y: 0");

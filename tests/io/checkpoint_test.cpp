@@ -76,5 +76,30 @@ TEST(Checkpoint, ResumeRefusesCellsNoEvaluationWrites) {
   }
 }
 
+// A directory or a file whose line ends an editor changed is said to be that, not "a checkpoint of
+// other inputs" or "found ''" (issue 13 item 11).
+TEST(Checkpoint, ResumeNamesADirectoryAndCrlfLineEnds) {
+  ScratchDir dir;
+  std::filesystem::create_directories(dir / "folder.csv");
+  try {
+    const Checkpoint c(dir / "folder.csv", Checkpoint::Mode::kResume, "f00d", kNames);
+    ADD_FAILURE() << "a directory resumed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("found a directory"), std::string::npos) << e.what();
+  }
+  const std::filesystem::path path = Recorded(dir);
+  std::string crlf;
+  for (const char c : ReadFile(path)) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  WriteFile(path, crlf);
+  try {
+    const Checkpoint c(path, Checkpoint::Mode::kResume, "f00d", kNames);
+    ADD_FAILURE() << "a CRLF checkpoint resumed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":1: expected a checkpoint with the LF line ends tune writes, found CRLF"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace quadtune::app
