@@ -77,6 +77,44 @@ InputError YamlLines::Locate(const std::exception& validation_error) const {
   return InputError(located + ": " + message);
 }
 
+namespace {
+
+// quadtune's files nest flow collections ([...], {...}) two or three deep. yaml-cpp reports a document
+// nested a thousand deep as "bad file" at its end: say what is wrong, and where it starts.
+void RequireShallowFlowNesting(const std::filesystem::path& path, std::string_view text) {
+  constexpr int kMaxDepth = 64;
+  int depth = 0, line = 1;
+  char quote = 0;
+  bool comment = false;
+  for (const char c : text) {
+    if (c == '\n') {  // quotes are closed on their line in quadtune's files: a stray apostrophe ends here
+      ++line;
+      comment = false;
+      quote = 0;
+      continue;
+    }
+    if (comment) continue;
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '\'' || c == '"') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth) {
+        throw MakeInputError(path, line, "", "YAML nested at most " + std::to_string(kMaxDepth) + " deep",
+                             "deeper nesting of [ and {");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 YamlMap YamlMap::LoadFile(const std::filesystem::path& path, std::string_view what) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
@@ -88,9 +126,11 @@ YamlMap YamlMap::LoadFile(const std::filesystem::path& path, std::string_view wh
   }
   std::ifstream in(path);
   if (!in) throw MakeInputError(path, 0, "", "a readable " + std::string(what), "a file that cannot be opened");
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  RequireShallowFlowNesting(path, text);
   YAML::Node root;
   try {
-    root = YAML::Load(in);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::string located = path.string();
     if (e.mark.line >= 0) located += ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1);

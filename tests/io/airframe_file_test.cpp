@@ -150,6 +150,16 @@ TEST(AirframeFile, AbsurdMassAndMotorLagAreRefusedByName) {
       << LoadError(dir, slow);
 }
 
+TEST(AirframeFile, NestingAThousandDeepIsSaidToBeThat) {
+  ScratchDir dir;
+  const std::string deep = kValid + "extra: " + std::string(1000, '[') + std::string(1000, ']') + "\n";
+  EXPECT_NE(LoadError(dir, deep).find(":21: expected YAML nested at most 64 deep, found deeper nesting of [ and {"),
+            std::string::npos)
+      << LoadError(dir, deep);
+  // Brackets in comments and quotes do not count.
+  EXPECT_NO_THROW((void)LoadAirframe(WriteFile(dir / "commented.yaml", kValid + "# " + std::string(100, '[') + "\n")));
+}
+
 TEST(AirframeFile, InertiaNotPositive) {
   ScratchDir dir;
   const std::string text = Replace(kValid, "  y: 0.01", "  y: 0");
