@@ -368,6 +368,10 @@ void ApplyFirmware(const po::variables_map& vm, ProblemFile& file) {
 TuneRun ReadTuneRun(const po::variables_map& vm) {
   TuneRun run;
   run.resume = vm["resume"].as<bool>();
+  if (run.resume && vm["force"].as<bool>()) {  // each means the other's opposite: say so rather than pick one
+    throw UsageError("--resume and --force: expected one of them (--resume continues the checkpoint in --out; "
+                     "--force starts afresh, replacing the folder's files)");
+  }
   const std::filesystem::path problem_path =
       vm.count("problem") ? ResolveProblemPath(vm["problem"].as<std::string>()) : DefaultProblemPath();
   run.file = ReadProblemFile(problem_path);

@@ -68,8 +68,14 @@ Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string&
                            "one of other inputs (start afresh with --force instead of --resume)");
     }
     std::getline(in, line);
-    if (line != header) {
-      throw MakeInputError(path_, 2, "", "the columns " + Quoted(header, 200), Quoted(line, 200));
+    if (line != header) {  // name the first column that differs: the headers are long
+      const std::vector<std::string> want = SplitCommas(header), got = SplitCommas(line);
+      std::size_t i = 0;
+      while (i < want.size() && i < got.size() && want[i] == got[i]) ++i;
+      const std::string expected = i < want.size() ? Quoted(want[i]) : std::string("no more columns");
+      const std::string found = i < got.size() ? Quoted(got[i]) : std::string("no more columns");
+      throw MakeInputError(path_, 2, "column " + std::to_string(i + 1),
+                           expected + " (the columns tune writes for this problem)", found);
     }
     std::streamoff complete = in.tellg();  // end of the last complete row
     const std::size_t n = names.size();

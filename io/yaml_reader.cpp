@@ -113,6 +113,24 @@ void RequireShallowFlowNesting(const std::filesystem::path& path, std::string_vi
   }
 }
 
+// A second document (after a "---" line that follows content) would be ignored by YAML::Load.
+void RequireOneDocument(const std::filesystem::path& path, std::string_view text) {
+  bool content = false;
+  int line = 0;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string_view l = text.substr(at, end - at);
+    ++line;
+    at = end + 1;
+    if (l.starts_with("---") && (l.size() == 3 || l[3] == ' ' || l[3] == '\r')) {
+      if (content) throw MakeInputError(path, line, "", "one YAML document", "a second one starting here");
+      continue;
+    }
+    const std::size_t first = l.find_first_not_of(" \t\r");
+    if (first != std::string_view::npos && l[first] != '#') content = true;
+  }
+}
+
 }  // namespace
 
 YamlMap YamlMap::LoadFile(const std::filesystem::path& path, std::string_view what) {
@@ -128,6 +146,7 @@ YamlMap YamlMap::LoadFile(const std::filesystem::path& path, std::string_view wh
   if (!in) throw MakeInputError(path, 0, "", "a readable " + std::string(what), "a file that cannot be opened");
   const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   RequireShallowFlowNesting(path, text);
+  RequireOneDocument(path, text);
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -410,6 +410,10 @@ TEST(TuneCli, FirmwareTunedGainsExportWithoutClampAndNameTheirValues) {
             std::string::npos)
       << ardupilot_x500.err;
   EXPECT_EQ(Tune(dir / "bad", {"--firmware", "inav"}).code, 2);
+  // --resume and --force mean opposite things: a usage error, not one silently winning.
+  const auto both = Tune(dir / "px4", {"--problem", "cascade_paper", "--resume", "--force"});
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.err.find("--resume and --force: expected one of them"), std::string::npos) << both.err;
 }
 
 }  // namespace

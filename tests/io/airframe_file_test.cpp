@@ -160,6 +160,15 @@ TEST(AirframeFile, NestingAThousandDeepIsSaidToBeThat) {
   EXPECT_NO_THROW((void)LoadAirframe(WriteFile(dir / "commented.yaml", kValid + "# " + std::string(100, '[') + "\n")));
 }
 
+TEST(AirframeFile, ASecondDocumentIsRefused) {  // YAML::Load read the first and dropped the rest
+  ScratchDir dir;
+  const std::string two = kValid + "---\nmass_kg: 99\n";
+  EXPECT_NE(LoadError(dir, two).find(":21: expected one YAML document, found a second one starting here"),
+            std::string::npos)
+      << LoadError(dir, two);
+  EXPECT_NO_THROW((void)LoadAirframe(WriteFile(dir / "marked.yaml", "---\n" + kValid)));  // a leading marker is fine
+}
+
 TEST(AirframeFile, InertiaNotPositive) {
   ScratchDir dir;
   const std::string text = Replace(kValid, "  y: 0.01", "  y: 0");

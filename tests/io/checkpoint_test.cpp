@@ -76,6 +76,19 @@ TEST(Checkpoint, ResumeRefusesCellsNoEvaluationWrites) {
   }
 }
 
+TEST(Checkpoint, AnExtraColumnIsNamed) {  // the headers are long: the first differing column is said
+  ScratchDir dir;
+  const std::filesystem::path path = Recorded(dir);
+  WriteFile(path, Replace(ReadFile(path), "a,b,cost,g\n", "a,b,cost,g,extra\n"));
+  try {
+    const Checkpoint c(path, Checkpoint::Mode::kResume, "f00d", kNames);
+    ADD_FAILURE() << "an extra column resumed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: column 5: expected no more columns"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("found 'extra'"), std::string::npos) << e.what();
+  }
+}
+
 // A directory or a file whose line ends an editor changed is said to be that, not "a checkpoint of
 // other inputs" or "found ''" (issue 13 item 11).
 TEST(Checkpoint, ResumeNamesADirectoryAndCrlfLineEnds) {
