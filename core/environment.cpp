@@ -18,29 +18,6 @@ void SensorParams::Validate(double physics_rate_hz) const {
           "gyro_cutoff_hz", "0 (off) or a cutoff below half the physics rate");
 }
 
-LowPass2::LowPass2(double sample_rate_hz, double cutoff_hz) {
-  const double fr = sample_rate_hz / cutoff_hz;
-  const double ohm = std::tan(std::numbers::pi / fr);
-  const double c = 1.0 + 2.0 * std::cos(std::numbers::pi / 4.0) * ohm + ohm * ohm;
-  b0_ = ohm * ohm / c;
-  b1_ = 2.0 * b0_;
-  b2_ = b0_;
-  a1_ = 2.0 * (ohm * ohm - 1.0) / c;
-  a2_ = (1.0 - 2.0 * std::cos(std::numbers::pi / 4.0) * ohm + ohm * ohm) / c;
-}
-
-double LowPass2::Apply(double x) {
-  const double y = b0_ * x + z1_;
-  z1_ = b1_ * x - a1_ * y + z2_;
-  z2_ = b2_ * x - a2_ * y;
-  return y;
-}
-
-void LowPass2::Reset(double value) {  // steady state at `value` (unit DC gain)
-  z1_ = value - b0_ * value;
-  z2_ = b2_ * value - a2_ * value;
-}
-
 Environment::Environment(const EnvironmentParams& params, double step_s)
     : params_(params),
       wind_(params.wind, step_s, Random::Derive(params.seed, 0)),

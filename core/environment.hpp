@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "core/low_pass.hpp"
 #include "core/plant.hpp"
 #include "core/random.hpp"
 #include "core/wind.hpp"
@@ -32,18 +33,6 @@ struct EnvironmentParams {
   WindParams wind;
   SensorParams sensors;
   std::uint64_t seed = 1;  ///< drives turbulence and sensor noise; same seed → same run
-};
-
-/// Second-order Butterworth low-pass (bilinear, prewarped), as PX4's LowPassFilter2p.
-class LowPass2 {
- public:
-  LowPass2() = default;
-  LowPass2(double sample_rate_hz, double cutoff_hz);
-  double Apply(double x);
-  void Reset(double value);
-
- private:
-  double b0_ = 1, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0, z1_ = 0, z2_ = 0;
 };
 
 class Environment {

@@ -164,30 +164,6 @@ Eigen::Vector4d Px4Allocation::RotorSpeeds(const Eigen::Vector4d& u) const {
 
 // ---- the controller ----
 
-void Px4RateLaw::Butterworth2::Set(double sample_hz, double cutoff_hz) {
-  d1 = d2 = 0.0;
-  if (!(cutoff_hz > 0.0) || cutoff_hz >= sample_hz / 2.0) {  // disabled: pass through
-    b0 = 1.0;
-    b1 = b2 = a1 = a2 = 0.0;
-    return;
-  }
-  const double ohm = std::tan(M_PI * cutoff_hz / sample_hz);
-  const double c = 1.0 + 2.0 * std::cos(M_PI / 4.0) * ohm + ohm * ohm;
-  b0 = ohm * ohm / c;
-  b1 = 2.0 * b0;
-  b2 = b0;
-  a1 = 2.0 * (ohm * ohm - 1.0) / c;
-  a2 = (1.0 - 2.0 * std::cos(M_PI / 4.0) * ohm + ohm * ohm) / c;
-}
-
-double Px4RateLaw::Butterworth2::Apply(double x) {  // direct form II
-  const double d0 = x - d1 * a1 - d2 * a2;
-  const double y = d0 * b0 + d1 * b1 + d2 * b2;
-  d2 = d1;
-  d1 = d0;
-  return y;
-}
-
 Px4FormController::Px4FormController(const Airframe& airframe, const Px4Parameters& params,
                                      const LoopRates& loop_rates_hz)
     : airframe_(airframe), p_(params), rates_(loop_rates_hz), schedule_(loop_rates_hz), allocation_(airframe) {
@@ -321,7 +297,7 @@ void Px4RateLaw::Reset() {
   integral_.setZero();
   previous_rate_.setZero();
   first_ = true;
-  for (auto& f : accel_filter_) f.Set(rate_hz_, accel_cutoff_hz_);
+  for (auto& f : accel_filter_) f = LowPass2(rate_hz_, accel_cutoff_hz_);
 }
 
 // RateControl::update and updateIntegral (MulticopterRateControl folds K into P, I and D).

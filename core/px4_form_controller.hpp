@@ -21,6 +21,7 @@
 #include "core/airframe.hpp"
 #include "core/control_common.hpp"
 #include "core/controller_params.hpp"
+#include "core/low_pass.hpp"
 
 namespace quadtune {
 
@@ -47,17 +48,12 @@ class Px4RateLaw {
   Eigen::Vector3d Update(const Eigen::Vector3d& rate_sp, const Eigen::Vector3d& rate);
 
  private:
-  struct Butterworth2 {  // PX4 math::LowPassFilter2p, direct form II
-    double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0, d1 = 0, d2 = 0;
-    void Set(double sample_hz, double cutoff_hz);
-    double Apply(double x);
-  };
   std::array<Px4RateAxis, 3> axes_{};
   double dt_s_ = 0.0, rate_hz_ = 0.0, accel_cutoff_hz_ = 0.0;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_rate_ = Eigen::Vector3d::Zero();
   bool first_ = true;
-  Butterworth2 accel_filter_[3];
+  LowPass2 accel_filter_[3];
 };
 
 /// The PX4 parameters the form controller reads, in SI units; defaults are PX4's (current main).
