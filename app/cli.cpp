@@ -60,7 +60,7 @@ std::string GeneralHelp() {
     h += "  " + name + c.summary + "\n";
   }
   h += "\nExit codes: 0 ok, 1 bad input (a file; one line naming FILE:LINE), 2 usage, 3 run diverged,\n"
-       "130 interrupted by Ctrl-C with the best result so far written (tune).\n"
+       "130 interrupted by Ctrl-C (143 by SIGTERM) with the best result so far written (tune).\n"
        "Bundled configs: " + BundledConfigDir().string() + " (override with QUADTUNE_CONFIG_DIR).\n";
   return h;
 }

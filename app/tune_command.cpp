@@ -43,36 +43,42 @@ using Clock = std::chrono::steady_clock;
 
 // The one piece of process-wide state of the front end: a signal handler can reach nothing else.
 std::atomic<bool> g_stop_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
+std::atomic<int> g_stop_signal{0};  // SIGINT or SIGTERM: the exit code is 128 + it
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free);
 
-void OnInterrupt(int) {
+void OnInterrupt(int signal) {
+  g_stop_signal.store(signal);
   g_stop_requested.store(true);
   static const char kMessage[] =
       "\nquadtune tune: stopping after this evaluation; the best result so far will be written "
-      "(Ctrl-C again to quit at once)\n";
+      "(Ctrl-C or the signal again to quit at once)\n";
   [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
 }
 
-// SIGINT sets the tuner's stop flag while the search runs (once: a second Ctrl-C ends the program).
+// SIGINT (Ctrl-C) and SIGTERM (kill, a batch system's time limit) set the tuner's stop flag while the
+// search runs, once: the same signal again ends the program at once.
 class InterruptGuard {
  public:
   InterruptGuard() {
     g_stop_requested.store(false);
+    g_stop_signal.store(0);
     struct sigaction action {};
     action.sa_handler = OnInterrupt;
     sigemptyset(&action.sa_mask);
     action.sa_flags = SA_RESETHAND;
-    installed_ = ::sigaction(SIGINT, &action, &previous_) == 0;
+    installed_int_ = ::sigaction(SIGINT, &action, &previous_int_) == 0;
+    installed_term_ = ::sigaction(SIGTERM, &action, &previous_term_) == 0;
   }
   ~InterruptGuard() {
-    if (installed_) ::sigaction(SIGINT, &previous_, nullptr);
+    if (installed_int_) ::sigaction(SIGINT, &previous_int_, nullptr);
+    if (installed_term_) ::sigaction(SIGTERM, &previous_term_, nullptr);
   }
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
 
  private:
-  struct sigaction previous_ {};
-  bool installed_ = false;
+  struct sigaction previous_int_ {}, previous_term_ {};
+  bool installed_int_ = false, installed_term_ = false;
 };
 
 po::options_description Options() {
@@ -658,7 +664,7 @@ int Conclude(std::ostream& err, const TuneRun& run, const SearchOutcome& search,
     err << "quadtune tune: interrupted after " << search.summary.evaluations << " evaluations; the best result so far "
         << "(cost " << ShortestText(search.summary.best_cost) << ") is written to " << run.out_dir.string()
         << "; continue with the same command and --resume\n";
-    return kExitInterrupted;
+    return g_stop_signal.load() == SIGTERM ? kExitTerminated : kExitInterrupted;
   }
   return kExitOk;
 }
@@ -684,11 +690,13 @@ std::string TuneHelp() {
        "  manifest.yaml     inputs with SHA-256, program version, compiler, options used, command line\n"
        "  checkpoint.csv    every evaluation, appended as it happens (what --resume replays)\n\n"
        "Progress (stage, evaluations, best cost, elapsed and remaining time) is shown on stderr when it is a\n"
-       "terminal. Ctrl-C ends the search: the best result so far is written (exit 130) and --resume continues it.\n"
+       "terminal. Ctrl-C (SIGINT) or SIGTERM ends the search: the best result so far is written (exit 130, or 143\n"
+       "for SIGTERM) and --resume continues it; the same signal a second time quits at once.\n"
        "After the search the tuned gains fly every scenario on every airframe of the problem; a divergence is\n"
        "reported and exits 3.\n\n"
        "Exit codes: 0 ok; 1 bad input (one line on stderr naming FILE:LINE); 2 usage (bad command line);\n"
-       "3 the tuned gains diverge in a scenario of the problem (outputs written); 130 interrupted (outputs written).\n\n"
+       "3 the tuned gains diverge in a scenario of the problem (outputs written); 130 interrupted by Ctrl-C, 143 by\n"
+       "SIGTERM (outputs written).\n\n"
        "Examples:\n"
        "  quadtune tune --out out/tune --force\n"
        "  quadtune tune --problem cascade_paper --budget 600 --seed 2 --json > summary.json\n"

@@ -8,11 +8,12 @@
 
 namespace quadtune::app {
 
-/// Exit code of a run stopped by Ctrl-C whose best result so far was written (128 + SIGINT).
-inline constexpr int kExitInterrupted = 130;
+/// Exit codes of a run stopped by a signal whose best result so far was written (128 + the signal).
+inline constexpr int kExitInterrupted = 130;  ///< stopped by SIGINT (Ctrl-C): 128 + 2
+inline constexpr int kExitTerminated = 143;   ///< stopped by SIGTERM: 128 + 15, the best result written too
 
 /// The options after "tune". Returns kExitOk, kExitDiverged (the tuned gains diverge in a scenario of
-/// the problem; the outputs are still written) or kExitInterrupted; throws UsageError for a bad command
+/// the problem; the outputs are still written), kExitInterrupted or kExitTerminated; throws UsageError for a bad command
 /// line and InputError for a bad file.
 int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 

@@ -265,6 +265,30 @@ TEST(TuneCli, SameSeedSameGainsWithAStochasticGlobalStage) {
 
 void IgnoreSignal(int) {}
 
+// `quadtune tune ARGS --out OUT` sent `signal` once its checkpoint holds 10 evaluations. (The test's own
+// handler catches a signal that would arrive after the run.)
+CliRun TuneStoppedBy(int signal, const std::filesystem::path& out, const std::vector<std::string>& args) {
+  struct sigaction ignore {}, previous {};
+  ignore.sa_handler = IgnoreSignal;
+  sigemptyset(&ignore.sa_mask);
+  EXPECT_EQ(::sigaction(signal, &ignore, &previous), 0);
+  std::atomic<bool> done{false};
+  std::thread stopper([&] {
+    while (!done.load()) {
+      if (CountLines(ReadFile(out / "checkpoint.csv")) >= 12) {
+        std::raise(signal);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  const CliRun run = Tune(out, args);
+  done.store(true);
+  stopper.join();
+  ::sigaction(signal, &previous, nullptr);
+  return run;
+}
+
 TEST(TuneCli, StoppedRunsResumeExactly) {
   ScratchDir dir;
   ASSERT_EQ(Tune(dir / "fresh", {"--budget", "45"}).code, kExitOk);
@@ -278,27 +302,9 @@ TEST(TuneCli, StoppedRunsResumeExactly) {
   const std::string summary = ReadFile(small / "summary.json");
   EXPECT_GE(StageNumber(summary, "global", "cached_evaluations"), 16.0);  // the first 16 global points replayed
 
-  // A run stopped by Ctrl-C: SIGINT once the checkpoint holds 10 evaluations. (The test's own handler
-  // catches a signal that would arrive after the run.)
-  struct sigaction ignore {}, previous {};
-  ignore.sa_handler = IgnoreSignal;
-  sigemptyset(&ignore.sa_mask);
-  ASSERT_EQ(::sigaction(SIGINT, &ignore, &previous), 0);
+  // A run stopped by Ctrl-C: SIGINT once the checkpoint holds 10 evaluations.
   const auto stopped = dir / "stopped";
-  std::atomic<bool> done{false};
-  std::thread interrupter([&] {
-    while (!done.load()) {
-      if (CountLines(ReadFile(stopped / "checkpoint.csv")) >= 12) {
-        std::raise(SIGINT);
-        return;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  });
-  const CliRun interrupted = Tune(stopped, {"--budget", "45"});
-  done.store(true);
-  interrupter.join();
-  ::sigaction(SIGINT, &previous, nullptr);
+  const CliRun interrupted = TuneStoppedBy(SIGINT, stopped, {"--budget", "45"});
   EXPECT_EQ(interrupted.code, kExitInterrupted) << interrupted.err;
   EXPECT_NE(interrupted.err.find("interrupted after"), std::string::npos) << interrupted.err;
   EXPECT_NE(interrupted.err.find("--resume"), std::string::npos);
@@ -310,6 +316,16 @@ TEST(TuneCli, StoppedRunsResumeExactly) {
   ASSERT_EQ(Tune(stopped, {"--budget", "45", "--resume"}).code, kExitOk);
   EXPECT_EQ(ReadFile(stopped / "gains.yaml"), fresh);
   EXPECT_GE(JsonNumber(ReadFile(stopped / "summary.json"), "resumed_evaluations"), 10.0);
+}
+
+// SIGTERM (kill, a batch system's time limit) stops the search like Ctrl-C, with exit 143.
+TEST(TuneCli, SigtermWritesTheBestSoFarAndExits143) {
+  ScratchDir dir;
+  const auto stopped = dir / "stopped";
+  const CliRun terminated = TuneStoppedBy(SIGTERM, stopped, {"--budget", "45"});
+  EXPECT_EQ(terminated.code, kExitTerminated) << terminated.err;
+  EXPECT_NE(ReadFile(stopped / "summary.json").find("\"interrupted\":true"), std::string::npos);
+  EXPECT_EQ(Tune(stopped, {"--budget", "45", "--resume"}).code, kExitOk);
 }
 
 TEST(TuneCli, TunedGainsThatDivergeExitThree) {
