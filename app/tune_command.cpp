@@ -649,6 +649,12 @@ void PrintReport(std::ostream& text, std::ostream& err, const TuneRun& run, cons
   for (std::size_t i = 0; i < report.outputs.size(); ++i) text << (i > 0 ? ", " : "") << report.outputs[i];
   text << "\n";
   if (!written.plot_warning.empty()) err << "warning: plots not drawn: " << written.plot_warning << "\n";
+  std::error_code ec;
+  if (!std::filesystem::exists(run.out_dir / "checkpoint.csv", ec)) {  // the folder was removed during the run
+    err << "warning: " << (run.out_dir / "checkpoint.csv").string()
+        << " vanished during the run (the folder was removed or moved): the outputs were written into "
+           "a new folder, but this run cannot be resumed\n";
+  }
 }
 
 // The exit code, with its closing line: diverged (3) before interrupted (130) before ok.

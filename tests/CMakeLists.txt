@@ -30,3 +30,12 @@ gtest_discover_tests(quadtune_tests DISCOVERY_TIMEOUT 60)
 # The DCLIPID C99 reference implementation (firmware/dclipid), compiled as C99 for tests/firmware.
 include(${PROJECT_SOURCE_DIR}/firmware/dclipid/dclipid.cmake)
 target_link_libraries(quadtune_tests PRIVATE quadtune_dclipid_c)
+
+# Fault injection (tests/faults): kill -9 at random moments of a tune and --resume (5 trials here; run
+# the script alone for its default 100), and a full disk during a tune.
+if(TARGET quadtune)
+  add_test(NAME Faults.Kill9ThenResumeGivesTheUninterruptedResult
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/kill9_resume.sh 5 1 $<TARGET_FILE:quadtune>)
+  add_test(NAME Faults.DiskFullIsOneLineNoOutputAndResumable
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/disk_full.sh $<TARGET_FILE:quadtune>)
+endif()
