@@ -464,7 +464,7 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
   std::ostringstream json_text;
   {
     JsonWriter j(json_text);
-    j.BeginObject().Field("command", "compare").BoolField("quick", s.quick).BoolField("tuned", s.tune);
+    j.BeginDocument("compare").BoolField("quick", s.quick).BoolField("tuned", s.tune);
     j.BoolField("all_parameters", s.all_parameters);
     j.Key("problem").BeginObject().Field("name", problem.name).Field("file", Absolute(file.path)).EndObject();
     j.Key("airframe").BeginObject().Field("name", airframe.name).Field("file", Absolute(file.airframe_path)).EndObject();

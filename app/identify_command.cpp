@@ -306,7 +306,7 @@ void Json(std::ostream& out, const MotorIdentificationSummary& s, const MotorLog
           const std::vector<std::string>& outputs) {
   const double units = CommandUnitsPerThrottle(log.command_unit);
   JsonWriter j(out);
-  j.BeginObject().Field("command", "identify").Field("log", log.path.string()).Field("format", log.format);
+  j.BeginDocument("identify").Field("log", log.path.string()).Field("format", log.format);
   j.Field("time_column", log.time_column).Key("command_columns").BeginArray();
   for (const std::string& c : log.command_columns) j.String(c);
   j.EndArray().Key("speed_columns").BeginArray();

@@ -319,7 +319,7 @@ void Json(std::ostream& out, const VehicleIdentificationSummary& s, const Vehicl
           const std::optional<MotorIdentificationSummary>& motors, const std::vector<Replay>& replays,
           const std::vector<std::string>& written) {
   JsonWriter j(out);
-  j.BeginObject().Field("command", "identify --vehicle");
+  j.BeginDocument("identify --vehicle");
   j.Key("parameters").BeginArray();
   for (const VehicleParameter* p : s.Parameters()) JsonParameter(j, *p);
   j.EndArray();

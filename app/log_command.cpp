@@ -131,7 +131,7 @@ void PrintInfo(std::ostream& out, const logs::LogSummary& s, const std::string& 
 
 void InfoJson(std::ostream& out, const logs::LogSummary& s, const std::string& name) {
   JsonWriter j(out);
-  j.BeginObject().Field("command", "log info").Field("log", name).Field("format", s.format);
+  j.BeginDocument("log info").Field("log", name).Field("format", s.format);
   j.IntegerField("version", s.version).Field("start_time_s", s.start_time_s).Field("end_time_s", s.end_time_s);
   j.Field("duration_s", s.end_time_s - s.start_time_s);
   j.IntegerField("parameters", static_cast<std::int64_t>(s.parameters.size()));
@@ -191,7 +191,7 @@ void PrintParams(std::ostream& out, const logs::LogSummary& s, bool json, const 
   const std::vector<logs::Parameter> params = FinalParameters(s);
   if (json) {
     JsonWriter j(out);
-    j.BeginObject().Field("command", "log params").Field("log", name).Key("parameters").BeginObject();
+    j.BeginDocument("log params").Field("log", name).Key("parameters").BeginObject();
     // Numbers as JSON text at the parameter's own precision (float32: its shortest text).
     const auto number = [&](const std::string& key, double value, bool is_integer) {
       const std::string text = ParameterText(value, is_integer);

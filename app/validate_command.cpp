@@ -122,7 +122,7 @@ std::string SummaryJson(const ValidationResult& r, const std::string& gains, con
                         const ValidationOptions& o) {
   std::ostringstream out;
   JsonWriter j(out);
-  j.BeginObject().Field("command", "validate").Field("gains", gains).Field("problem", problem);
+  j.BeginDocument("validate").Field("gains", gains).Field("problem", problem);
   j.IntegerField("samples", static_cast<std::int64_t>(r.cases.size())).IntegerField("first_sample", o.first_sample);
   j.IntegerField("seed", static_cast<std::int64_t>(o.seed)).Field("widen", o.widen);
   j.IntegerField("failures", r.failures).Field("failure_probability", r.failure_probability);

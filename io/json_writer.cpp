@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/manifest.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -88,6 +89,13 @@ JsonWriter& JsonWriter::BeginObject() {
   out_ << '{';
   first_.push_back(true);
   return *this;
+}
+
+JsonWriter& JsonWriter::BeginDocument(std::string_view command) {
+  return BeginObject()
+      .Field("command", command)
+      .IntegerField("schema_version", kJsonSchemaVersion)
+      .Field("quadtune_version", QuadtuneVersion());
 }
 
 JsonWriter& JsonWriter::EndObject() {

@@ -11,11 +11,18 @@
 
 namespace quadtune {
 
+/// The version of the layout of quadtune's JSON documents: raised when a key is renamed or removed, or
+/// changes meaning (adding keys keeps it).
+inline constexpr int kJsonSchemaVersion = 1;
+
 class JsonWriter {
  public:
   explicit JsonWriter(std::ostream& out) : out_(out) {}
 
   JsonWriter& BeginObject();
+  /// The top-level object of a document quadtune writes: {"command": …, "schema_version": …,
+  /// "quadtune_version": …, then the caller's keys.
+  JsonWriter& BeginDocument(std::string_view command);
   JsonWriter& EndObject();
   JsonWriter& BeginArray();
   JsonWriter& EndArray();

@@ -158,7 +158,7 @@ void PrintScenarioText(std::ostream& out, const RunInfo& info, const ScenarioFig
 
 void PrintScenarioJson(std::ostream& out, const RunInfo& info, const ScenarioFigures& f) {
   JsonWriter j(out);
-  j.BeginObject().Field("command", "simulate").Field("mode", "closed_loop");
+  j.BeginDocument("simulate").Field("mode", "closed_loop");
   JsonRunInfo(j, info);
   JsonResult(j, f.result);
   j.Field("saturated_fraction", f.saturated_fraction).Field("control_effort_rad_s", f.control_effort_rad_s);
@@ -250,7 +250,7 @@ void PrintReplayText(std::ostream& out, const RunInfo& info, const SimulationRes
 void PrintReplayJson(std::ostream& out, const RunInfo& info, const SimulationResult& result,
                      const PlantState& s) {
   JsonWriter j(out);
-  j.BeginObject().Field("command", "simulate").Field("mode", "replay");
+  j.BeginDocument("simulate").Field("mode", "replay");
   JsonRunInfo(j, info);
   j.Field("commands_file", info.commands_file);
   JsonResult(j, result);

@@ -266,7 +266,7 @@ std::string TerminationCode(TerminationReason reason) {
 
 void WriteSummaryJson(std::ostream& out, const TuneReport& r, const TunerSummary& s) {
   JsonWriter j(out);
-  j.BeginObject().Field("command", "tune");
+  j.BeginDocument("tune");
   j.Key("problem").BeginObject().Field("name", r.problem_name).Field("file", r.problem_file);
   j.Field("description", r.description).EndObject();
   j.Key("airframe").BeginObject().Field("name", r.airframe_name).Field("file", r.airframe_file).EndObject();
