@@ -12,11 +12,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(QUADTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(QUADTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QUADTUNE_BUILD_BENCH "Build the Google Benchmark suite" ON)
+# tests/fuzz/FUZZING.md: with clang, the readers' fuzz targets as libFuzzer binaries (ASan + UBSan, every
+# library instrumented for coverage); off, the same targets replay their regression corpus in ctest.
+option(QUADTUNE_FUZZ "Build tests/fuzz as libFuzzer binaries (clang only)" OFF)
 
 # Warnings are errors for the project's own code only (targets call quadtune_warnings()).
 function(quadtune_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                            -Wno-sign-conversion -Werror)
+  # The gate is g++'s warnings; clang's extra ones in a fuzzing build are not to stop it.
+  if(QUADTUNE_FUZZ)
+    target_compile_options(${target} PRIVATE -Wno-error)
+  endif()
 endfunction()
 
 # GCC 12 reports a false -Wrestrict inside std::string's operator+("literal", string) at -O2
@@ -36,6 +43,18 @@ if(QUADTUNE_SANITIZE)
   # both kinds of inline Eigen code in one binary, a block padded by ours was freed by Ceres's (bad-free
   # in CovarianceImpl's BDCSVD). glibc's and ASan's malloc are both 16-byte aligned on x86-64, so tell
   # our Eigen what Ceres's Eigen already assumes.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+if(QUADTUNE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QUADTUNE_FUZZ needs clang (libFuzzer), found ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # Every library gets libFuzzer's coverage instrumentation; only the targets link its main
+  # (tests/fuzz/CMakeLists.txt). Same Eigen alignment rule as QUADTUNE_SANITIZE above.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 

@@ -5,6 +5,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB_RECURSE QUADTUNE_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+# tests/fuzz/ holds fuzz targets (each with its own entry point), built by its own CMakeLists.txt.
+list(FILTER QUADTUNE_TEST_SOURCES EXCLUDE REGEX "/tests/fuzz/")
 add_executable(quadtune_tests ${QUADTUNE_TEST_SOURCES})
 target_link_libraries(quadtune_tests PRIVATE quadtune_core GTest::gtest_main)
 if(TARGET quadtune_cost)
@@ -30,3 +32,6 @@ gtest_discover_tests(quadtune_tests DISCOVERY_TIMEOUT 60)
 # The DCLIPID C99 reference implementation (firmware/dclipid), compiled as C99 for tests/firmware.
 include(${PROJECT_SOURCE_DIR}/firmware/dclipid/dclipid.cmake)
 target_link_libraries(quadtune_tests PRIVATE quadtune_dclipid_c)
+
+# The fuzz targets: libFuzzer binaries with QUADTUNE_FUZZ, else their regression corpus replayed in ctest.
+add_subdirectory(fuzz)
