@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 #include <tuple>
 #include <utility>
 
@@ -19,103 +19,195 @@
 namespace quadtune {
 namespace {
 
+// One column's values, nullopt for an empty cell: 8 bytes and a bit a value (std::optional<double> took 16).
+class OptionalColumn {
+ public:
+  void Reserve(std::size_t n) {
+    values_.reserve(n);
+    present_.reserve(n);
+  }
+  void push_back(std::optional<double> v) {
+    values_.push_back(v.value_or(0.0));
+    present_.push_back(v.has_value());
+  }
+  void ResetBack() { present_.back() = false; }
+  [[nodiscard]] std::size_t size() const { return values_.size(); }
+  std::optional<double> operator[](std::size_t i) const {
+    return present_[i] ? std::optional<double>(values_[i]) : std::nullopt;
+  }
+
+ private:
+  std::vector<double> values_;
+  std::vector<bool> present_;
+};
+
+// A motor log is read whole (its columns are chosen by their values too), so it is capped
+// (MotorLogRequest::max_log_bytes): /dev/zero or a runaway file is refused instead of by std::bad_alloc.
+static_assert(kMaxMotorLogBytes < (std::size_t{1} << 32), "Row keeps 32-bit offsets");
+
+// One data line: where it is in Table::text and its line number. Cells are split when asked for, so
+// that memory stays near the file's size (a vector of strings per row took 8× the file).
 struct Row {
   int line = 0;
-  std::vector<std::string> cells;
+  std::uint32_t begin = 0, end = 0;
 };
 
 struct Table {
   std::filesystem::path path;
   int header_line = 0;
   std::vector<std::string> header;
+  std::string text;  ///< the whole file (without a byte-order mark)
   std::vector<Row> rows;
+
+  /// Cell `column` of `row` ("" beyond the cells it has), trimmed and unquoted as SplitCells does.
+  std::string CellText(const Row& row, std::size_t column) const;
 };
 
-std::string Trim(std::string_view text) {
+std::string_view TrimView(std::string_view text) {
   const std::size_t b = text.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return "";
+  if (b == std::string_view::npos) return {};
   const std::size_t e = text.find_last_not_of(" \t\r");
-  return std::string(text.substr(b, e - b + 1));
+  return text.substr(b, e - b + 1);
 }
+
+std::string Trim(std::string_view text) { return std::string(TrimView(text)); }
 
 std::string Lower(std::string text) {
   for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return text;
 }
 
-// Cells of one CSV line; a cell in double quotes may hold commas and "" for a quote.
-std::vector<std::string> SplitCells(std::string_view line) {
-  std::vector<std::string> cells;
-  std::string cell;
+// The cell of `line` that starts at `pos`, trimmed; `pos` moves past its comma (npos after the last
+// cell). A cell in double quotes may hold commas and "" for a quote (then it is built in `scratch`).
+std::string_view NextCell(std::string_view line, std::size_t& pos, std::string& scratch) {
+  const std::size_t start = pos;
+  const std::size_t first = line.find_first_not_of(" \t\r", start);
+  if (first == std::string_view::npos || line[first] != '"') {
+    const std::size_t comma = line.find(',', start);
+    pos = comma == std::string_view::npos ? std::string_view::npos : comma + 1;
+    return TrimView(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+  }
+  scratch.clear();
   bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
+  for (std::size_t i = start; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
       if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cell += '"';
+        scratch += '"';
         ++i;
       } else if (c == '"') {
         quoted = false;
       } else {
-        cell += c;
+        scratch += c;
       }
-    } else if (c == '"' && Trim(cell).empty()) {
+    } else if (c == '"' && TrimView(scratch).empty()) {
       quoted = true;
-      cell.clear();
+      scratch.clear();
     } else if (c == ',') {
-      cells.push_back(Trim(cell));
-      cell.clear();
+      pos = i + 1;
+      return TrimView(scratch);
     } else {
-      cell += c;
+      scratch += c;
     }
   }
-  cells.push_back(Trim(cell));
+  pos = std::string_view::npos;
+  return TrimView(scratch);
+}
+
+// Cells of one CSV line.
+std::vector<std::string> SplitCells(std::string_view line) {
+  std::vector<std::string> cells;
+  std::string scratch;
+  for (std::size_t pos = 0; pos != std::string_view::npos;) cells.emplace_back(NextCell(line, pos, scratch));
   return cells;
 }
 
-Table ReadTable(const std::filesystem::path& path) {
+std::string Table::CellText(const Row& row, std::size_t column) const {
+  const std::string_view line(text.data() + row.begin, row.end - row.begin);
+  std::string scratch;
+  std::size_t pos = 0;
+  for (std::size_t c = 0; c < column && pos != std::string_view::npos; ++c) (void)NextCell(line, pos, scratch);
+  if (pos == std::string_view::npos) return "";
+  return std::string(NextCell(line, pos, scratch));
+}
+
+// "512 MiB", "97.66 KiB", "100 bytes".
+std::string SizeText(std::size_t bytes) {
+  if (bytes >= (std::size_t{1} << 20)) return Format("%.4g MiB", static_cast<double>(bytes) / 1048576.0);
+  if (bytes >= 1024) return Format("%.4g KiB", static_cast<double>(bytes) / 1024.0);
+  return std::to_string(bytes) + " bytes";
+}
+
+// The file's bytes, refused as soon as a block shows binary data or the total passes `max_bytes`.
+std::string ReadText(const std::filesystem::path& path, std::size_t max_bytes) {
+  max_bytes = std::min(max_bytes, kMaxMotorLogBytes);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MakeInputError(path, 0, "", "a readable log file", "a file that cannot be opened");
+  std::string text;
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec) text.reserve(static_cast<std::size_t>(std::min<std::uintmax_t>(size, max_bytes)));
+  std::string block(std::size_t{1} << 16, '\0');
+  while (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0) {
+    const std::size_t n = static_cast<std::size_t>(in.gcount());
+    if (std::string_view(block.data(), n).find('\0') != std::string_view::npos) {
+      throw MakeInputError(path, 0, "", "a text CSV file", "binary data (a raw blackbox .BFL? decode it to CSV first)");
+    }
+    if (text.size() + n > max_bytes) {
+      throw MakeInputError(path, 0, "", "a motor log CSV of at most " + SizeText(max_bytes) + " (cut it to the steps to fit)",
+                           "more than that");
+    }
+    text.append(block.data(), n);
+  }
+  return text;
+}
+
+Table ReadTable(const std::filesystem::path& path, std::size_t max_bytes) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw MakeInputError(path, 0, "", "an existing log file", "no such file");
   if (std::filesystem::is_directory(path, ec)) throw MakeInputError(path, 0, "", "a log file (CSV)", "a folder");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MakeInputError(path, 0, "", "a readable log file", "a file that cannot be opened");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  std::string text = buffer.str();
-  if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);  // UTF-8 byte-order mark (Tyto exports)
-  if (text.find('\0') != std::string::npos) {
-    throw MakeInputError(path, 0, "", "a text CSV file", "binary data (a raw blackbox .BFL? decode it to CSV first)");
-  }
   Table table;
   table.path = path;
+  table.text = ReadText(path, max_bytes);
+  const std::string& text = table.text;
+  if (text.starts_with("\xEF\xBB\xBF")) table.text.erase(0, 3);  // UTF-8 byte-order mark (Tyto exports)
+  std::string scratch;
   std::size_t pos = 0;
   for (int number = 1; pos < text.size() || pos == 0; ++number) {
     const std::size_t end = std::min(text.find('\n', pos), text.size());
     const std::string_view line(text.data() + pos, end - pos);
+    const Row row{number, static_cast<std::uint32_t>(pos), static_cast<std::uint32_t>(end)};
     pos = end + 1;
-    const std::string trimmed = Trim(line);
+    const std::string_view trimmed = TrimView(line);
     if (trimmed.empty() || trimmed.front() == '#') {
       if (pos > text.size()) break;
       continue;
     }
-    std::vector<std::string> cells = SplitCells(line);
     if (table.header.empty()) {
-      table.header = std::move(cells);
+      // A header names the columns in a few KiB; a longer first line is no header (and each copy of it
+      // for the column matching would cost the file's size again).
+      constexpr std::size_t kMaxHeaderBytes = std::size_t{64} << 10;
+      if (line.size() > kMaxHeaderBytes) {
+        throw MakeInputError(path, number, "", "a header line naming the columns, at most " + SizeText(kMaxHeaderBytes),
+                             "a line of " + SizeText(line.size()) + " (" + Quoted(line) + ")");
+      }
+      table.header = SplitCells(line);
       table.header_line = number;
     } else {
-      if (cells.size() > table.header.size()) {
-        for (std::size_t c = table.header.size(); c < cells.size(); ++c) {
-          if (!cells[c].empty()) {
-            throw MakeInputError(path, number, "", "at most " + std::to_string(table.header.size()) +
-                                                       " cells as in the header",
-                                 std::to_string(cells.size()) + " (cell " + std::to_string(c + 1) + " is " +
-                                     Quoted(cells[c]) + ")");
-          }
+      // Cells beyond the header's must be empty (a trailing comma); missing cells are empty.
+      std::size_t cell_pos = 0;
+      for (std::size_t c = 0; cell_pos != std::string_view::npos; ++c) {
+        const std::string_view cell = NextCell(line, cell_pos, scratch);
+        if (c < table.header.size() || cell.empty()) continue;
+        std::size_t count = c + 1;
+        std::string counting;  // `cell` may live in `scratch`
+        for (std::string_view::size_type more = cell_pos; more != std::string_view::npos; ++count) {
+          (void)NextCell(line, more, counting);
         }
-        cells.resize(table.header.size());
+        throw MakeInputError(path, number, "", "at most " + std::to_string(table.header.size()) + " cells as in the header",
+                             std::to_string(count) + " (cell " + std::to_string(c + 1) + " is " + Quoted(cell) + ")");
       }
-      cells.resize(table.header.size());
-      table.rows.push_back({number, std::move(cells)});
+      table.rows.push_back(row);
     }
     if (pos > text.size()) break;
   }
@@ -203,7 +295,7 @@ bool SpeedLike(const std::string& name) {
 
 // Values of one column: nullopt for an empty cell; InputError for anything else that is no number.
 std::optional<double> Cell(const Table& t, const Row& row, int column) {
-  const std::string& text = row.cells[column];
+  const std::string text = t.CellText(row, static_cast<std::size_t>(column));
   if (text.empty()) return std::nullopt;
   const std::optional<double> value = ParseNumber(text);
   if (!value) {
@@ -216,7 +308,7 @@ std::optional<double> Cell(const Table& t, const Row& row, int column) {
 bool AllZero(const Table& t, int column) {
   bool any = false;
   for (const Row& row : t.rows) {
-    const std::string& text = row.cells[column];
+    const std::string text = t.CellText(row, static_cast<std::size_t>(column));
     if (text.empty()) continue;
     const std::optional<double> v = ParseNumber(text);
     if (!v) return false;
@@ -233,7 +325,7 @@ bool AllZero(const Table& t, int column) {
     if (ci == column || std::find(chosen.begin(), chosen.end(), ci) != chosen.end()) continue;
     if (!SpeedLike(t.header[c]) || AllZero(t, ci)) continue;
     bool numeric = false;
-    for (const Row& row : t.rows) numeric |= ParseNumber(row.cells[c]).has_value();
+    for (const Row& row : t.rows) numeric |= ParseNumber(t.CellText(row, c)).has_value();
     if (!numeric) continue;
     hint = "did you mean " + Quoted(t.header[c], 60) + "?";
     break;
@@ -391,7 +483,7 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
     throw UsageError("--start/--end: expected start < end, found " + ShortestText(*request.start_s) + " and " +
                      ShortestText(*request.end_s));
   }
-  const Table t = ReadTable(path);
+  const Table t = ReadTable(path, request.max_log_bytes);
   MotorLog log;
   log.path = path;
   log.rows = static_cast<int>(t.rows.size());
@@ -496,7 +588,11 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
   const double time_scale = TimeScale(log.time_unit);
   std::vector<double> times;
   std::vector<int> lines;
-  std::vector<std::vector<std::optional<double>>> raw_commands(commands.size()), raw_speeds(speeds.size());
+  std::vector<OptionalColumn> raw_commands(commands.size()), raw_speeds(speeds.size());
+  times.reserve(t.rows.size());
+  lines.reserve(t.rows.size());
+  for (OptionalColumn& column : raw_commands) column.Reserve(t.rows.size());
+  for (OptionalColumn& column : raw_speeds) column.Reserve(t.rows.size());
   int no_time = 0;
   double previous = -INFINITY;
   int previous_line = 0;
@@ -508,7 +604,7 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
     }
     if (!tv) {
       ++no_time;
-      for (std::size_t m = 0; m < commands.size(); ++m) raw_commands[m].back().reset();
+      for (std::size_t m = 0; m < commands.size(); ++m) raw_commands[m].ResetBack();
       times.push_back(NAN);
       lines.push_back(row.line);
       continue;
@@ -533,9 +629,9 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
     }
     if (log.command_unit.empty()) {
       double lo = INFINITY, hi = -INFINITY;
-      for (const auto& column : raw_commands) {
-        for (const auto& v : column) {
-          if (v) lo = std::min(lo, *v), hi = std::max(hi, *v);
+      for (const OptionalColumn& column : raw_commands) {
+        for (std::size_t i = 0; i < column.size(); ++i) {
+          if (const std::optional<double> v = column[i]) lo = std::min(lo, *v), hi = std::max(hi, *v);
         }
       }
       if (!std::isfinite(lo)) {

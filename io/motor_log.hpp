@@ -31,6 +31,9 @@
 
 namespace quadtune {
 
+/// The longest CSV motor log read (512 MiB: hours of a thrust stand at 1 kHz are tens of MB).
+inline constexpr std::size_t kMaxMotorLogBytes = std::size_t{512} << 20;
+
 /// What to read (the command line's options). Empty strings mean "the format's default / guess".
 struct MotorLogRequest {
   std::string format = "auto";  ///< auto | rcbenchmark | csv
@@ -43,6 +46,9 @@ struct MotorLogRequest {
   int poles = 0;             ///< motor poles (magnets), for erpm
   std::optional<int> motor;  ///< keep only this motor (0-based index into the column lists)
   std::optional<double> start_s, end_s;  ///< keep only samples with start ≤ t ≤ end [s, log time]
+  /// A CSV log is read whole: a longer one (or an endless stream such as /dev/zero) is an InputError
+  /// naming the file and this limit. Peak memory is about twice the file.
+  std::size_t max_log_bytes = kMaxMotorLogBytes;
 };
 
 struct MotorLog {

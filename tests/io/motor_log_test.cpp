@@ -3,8 +3,15 @@
 // mapping with units, and every bad input as one clear InputError/UsageError line.
 #include "io/motor_log.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 #include <cmath>
+#include <fcntl.h>
 #include <numbers>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -246,6 +253,84 @@ TEST(MotorLogErrors, BadOptionsAreUsageErrors) {
   r = {};
   r.format = "csv";
   EXPECT_NE(ErrorOf(path, r).find("usage: --format csv: expected --time, --command and --speed"), std::string::npos);
+}
+
+// A FIFO at `path` fed `bytes` bytes of `fill` by a thread (then closed), as a pipe or /dev/zero feeds
+// the reader, but of bounded size. The reader may stop early: the writer then gets EPIPE and stops.
+class FedFifo {
+ public:
+  FedFifo(const std::filesystem::path& path, char fill, std::size_t bytes) {
+    std::signal(SIGPIPE, SIG_IGN);
+    EXPECT_EQ(::mkfifo(path.c_str(), 0600), 0);
+    writer_ = std::thread([path, fill, bytes] {
+      const int fd = ::open(path.c_str(), O_WRONLY);
+      if (fd < 0) return;
+      const std::string block(std::size_t{1} << 16, fill);
+      for (std::size_t sent = 0; sent < bytes;) {
+        const ssize_t n = ::write(fd, block.data(), std::min(block.size(), bytes - sent));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        sent += static_cast<std::size_t>(n);
+      }
+      ::close(fd);
+    });
+  }
+  ~FedFifo() { writer_.join(); }
+
+ private:
+  std::thread writer_;
+};
+
+TEST(MotorLogErrors, AStreamOfZerosIsRefusedAtItsFirstBlock) {
+  // identify --log /dev/zero read the stream whole (past 1 GB) before std::bad_alloc.
+  ScratchDir dir;
+  const std::filesystem::path zeros = dir / "zeros";
+  {
+    const FedFifo fifo(zeros, '\0', std::size_t{64} << 20);
+    EXPECT_EQ(ErrorOf(zeros, {}), "input: " + zeros.string() +
+                                      ": expected a text CSV file, found binary data (a raw blackbox .BFL? decode it "
+                                      "to CSV first)");
+  }
+}
+
+TEST(MotorLogErrors, ALogLongerThanTheLimitIsRefusedNamingIt) {
+  ScratchDir dir;
+  MotorLogRequest request = Mapped("t", "u", "w");
+  request.max_log_bytes = std::size_t{1} << 20;
+  const std::filesystem::path endless = dir / "one_line";
+  {
+    const FedFifo fifo(endless, 'a', std::size_t{8} << 20);  // one line of 8 MiB, no newline
+    EXPECT_EQ(ErrorOf(endless, request), "input: " + endless.string() +
+                                             ": expected a motor log CSV of at most 1 MiB (cut it to the steps to "
+                                             "fit), found more than that");
+  }
+  const auto one_line = WriteFile(dir / "one_line.csv", std::string(100000, 'a'));
+  EXPECT_EQ(ErrorOf(one_line, request), "input: " + one_line.string() +
+                                            ":1: expected a header line naming the columns, at most 64 KiB, found a "
+                                            "line of 97.66 KiB ('" + std::string(40, 'a') + "…')");
+  const auto file = WriteFile(dir / "big.csv", "t,u,w\n" + std::string((std::size_t{1} << 20) + 1, '0'));
+  EXPECT_NE(ErrorOf(file, request).find("at most 1 MiB"), std::string::npos);
+  request.max_log_bytes = std::size_t{2} << 20;
+  EXPECT_EQ(ErrorOf(file, request).find("at most"), std::string::npos);  // a limit is no limit below it
+  EXPECT_EQ(kMaxMotorLogBytes, std::size_t{512} << 20);
+}
+
+TEST(MotorLog, QuotedCellsAsBefore) {
+  // The cells are split when read (memory near the file's size): quotes, "" and commas inside quotes,
+  // spaces around cells, a quote inside an unquoted cell, and cells missing at the end of a row.
+  ScratchDir dir;
+  const auto path = WriteFile(dir / "q.csv", "\"t\",\"a, \"\"u\"\"\", w \n"
+                                              "0, \" 0.5 \" ,100\n"
+                                              "0.01,\"0.5\",\"2\"00\n"
+                                              "0.02,0.5\n"
+                                              "0.03,0.5,300,\n");
+  const MotorLog log = ReadMotorLog(path, Mapped("t", "a, \"u\"", "w"));
+  ASSERT_EQ(log.channels.size(), 1u);
+  EXPECT_EQ(log.rows, 4);
+  EXPECT_EQ(log.command_columns, std::vector<std::string>{"a, \"u\""});
+  const auto bad = WriteFile(dir / "r.csv", "t,u,w\n0,0.5,1\"0\n0.01,0.5,100\n");
+  EXPECT_EQ(ErrorOf(bad, Mapped("t", "u", "w")),
+            "input: " + bad.string() + ":2:3: column 'w': expected a number, found '1\"0'");
 }
 
 TEST(MotorLog, MappingTexts) {
