@@ -13,6 +13,8 @@ packages=(
   libgtest-dev             # tests
   libbenchmark-dev         # bench/
   gnuplot-nox              # plots (PNG/SVG)
+  clang                    # the fuzz stage of .ci/run: clang 14 builds tests/fuzz as libFuzzer binaries
+  libclang-rt-14-dev       # libFuzzer itself (libclang_rt.fuzzer*.a) and the ASan/UBSan runtimes for clang 14
 )
 
 missing=()

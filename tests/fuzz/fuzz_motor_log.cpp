@@ -5,7 +5,7 @@
 #include "tests/fuzz/fuzz_target.hpp"
 
 extern "C" int QUADTUNE_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
-  return quadtune::fuzz::Run(data, size, 1 << 20, [](std::string_view bytes) {
+  return quadtune::fuzz::Run(data, size, 8 << 20, [](std::string_view bytes) {
     const std::filesystem::path path = quadtune::fuzz::InputFile(bytes, "motor_log");
     quadtune::fuzz::Refusable([&] { (void)quadtune::ReadMotorLog(path, {}); });
     quadtune::MotorLogRequest mapped;

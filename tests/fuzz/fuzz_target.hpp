@@ -31,12 +31,18 @@
 
 namespace quadtune::fuzz {
 
+/// Inputs Run skipped for their size (the replay main reports them).
+inline std::size_t inputs_over_cap = 0;
+
 /// Calls `read` on the input unless it is longer than `max_bytes` (skipped: the readers' own caps on
 /// real files are tested elsewhere; the fuzzer is to spend its time on shapes, not on size), swallowing
 /// the clear refusals only.
 template <class Read>
 int Run(const std::uint8_t* data, std::size_t size, std::size_t max_bytes, Read&& read) {
-  if (size > max_bytes) return 0;
+  if (size > max_bytes) {
+    ++inputs_over_cap;
+    return 0;
+  }
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   try {
     read(bytes);

@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
       ++inputs;
     }
   }
-  std::cout << target->first << ": " << inputs << " inputs replayed, each read or refused clearly\n";
+  std::cout << target->first << ": " << inputs << " inputs replayed, each read or refused clearly ("
+            << quadtune::fuzz::inputs_over_cap << " of them skipped: longer than the target's cap)\n";
   return 0;
 }
