@@ -29,6 +29,8 @@ if [ ${#targets[@]} -eq 0 ]; then
   mapfile -t targets < <(grep -E '^[a-z]' "$here/seed_sources.txt" | awk '{print $1}')
 fi
 
+# The targets that read a path write each input to a scratch file: on tmpfs where there is one.
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
 mkdir -p "$out/logs"
 [ -d "$out/corpus" ] || "$here/corpus.sh" "$out/corpus"
 results="$out/results.tsv"

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -88,16 +89,25 @@ inline std::filesystem::path InputFile(std::string_view bytes, const std::string
   return path;
 }
 
-/// A flight-log reader's second pass: up to `max_topics` topics of the summary with rows, each read
-/// by `read_topic(name, instance)` (a topic the summary lists must be readable).
-template <class ReadTopic>
-void ReadListedTopics(const logs::LogSummary& summary, ReadTopic&& read_topic, int max_topics = 3) {
-  for (const logs::TopicInfo& topic : summary.topics) {
-    if (max_topics == 0) break;
-    if (topic.rows == 0) continue;
-    --max_topics;
-    (void)read_topic(topic.name, topic.instance);
-  }
+/// Run for a flight-log reader, read as the commands read it: the summary (`read_summary(stream, name)`),
+/// then up to 3 of the topics it lists with rows, each from a fresh stream (`read_topic(stream, name,
+/// topic, instance)`): a topic the summary lists must be readable.
+template <class ReadSummary, class ReadTopic>
+int RunLog(const std::uint8_t* data, std::size_t size, const std::string& name, ReadSummary&& read_summary,
+           ReadTopic&& read_topic) {
+  return Run(data, size, 8 << 20, [&](std::string_view bytes) {
+    const std::string text(bytes);
+    std::istringstream in(text);
+    const logs::LogSummary summary = read_summary(in, name);
+    int topics_left = 3;
+    for (const logs::TopicInfo& topic : summary.topics) {
+      if (topics_left == 0) break;
+      if (topic.rows == 0) continue;
+      --topics_left;
+      std::istringstream again(text);
+      (void)read_topic(again, name, topic.name, topic.instance);
+    }
+  });
 }
 
 }  // namespace quadtune::fuzz
