@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/line_reader.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -56,7 +57,7 @@ CurrentFile ReadArduPilotCurrent(const std::filesystem::path& path) {
   CurrentFile file;
   file.path = path;
   std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
+  for (int n = 1; GetLine(in, line, path, n); ++n) {
     if (const std::size_t hash = line.find('#'); hash != std::string::npos) line.erase(hash);
     std::vector<std::string> t = Tokens(line, ", =\t\r");
     if (t.empty()) continue;

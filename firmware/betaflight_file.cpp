@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/input_error.hpp"
+#include "io/line_reader.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -49,7 +50,7 @@ CurrentFile ReadBetaflightCurrent(const std::filesystem::path& path, int profile
   int current_profile = -1;  // -1: before any `profile` line
   std::string raw;
   bool any_set = false;
-  for (int n = 1; std::getline(in, raw); ++n) {
+  for (int n = 1; GetLine(in, raw, path, n); ++n) {
     const std::string line = Trim(raw);
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);

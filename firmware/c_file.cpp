@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/line_reader.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -109,7 +110,7 @@ CurrentFile ReadCCurrent(const std::filesystem::path& path) {
   CurrentFile file;
   file.path = path;
   std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
+  for (int n = 1; GetLine(in, line, path, n); ++n) {
     const std::size_t start = line.find_first_not_of(" \t");
     if (start == std::string::npos || line[start] != '.') continue;
     auto uncommented = [](std::string text) {
@@ -122,7 +123,7 @@ CurrentFile ReadCCurrent(const std::filesystem::path& path) {
     auto balance = [](const std::string& text) {
       return std::count(text.begin(), text.end(), '{') - std::count(text.begin(), text.end(), '}');
     };
-    for (std::string more; balance(body) > 0 && std::getline(in, more); ++n) body += " " + uncommented(more);
+    for (std::string more; balance(body) > 0 && GetLine(in, more, path, n + 1); ++n) body += " " + uncommented(more);
     for (char& c : body) {
       if (c == '\r' || c == '\t') c = ' ';
     }

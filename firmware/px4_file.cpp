@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/line_reader.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -77,7 +78,7 @@ CurrentFile ReadPx4Current(const std::filesystem::path& path) {
   CurrentFile file;
   file.path = path;
   std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
+  for (int n = 1; GetLine(in, line, path, n); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "io/input_error.hpp"
+#include "io/line_reader.hpp"
 #include "io/number_text.hpp"
 #include "core/control_common.hpp"
 
@@ -119,7 +120,7 @@ CommandLog ReadCommandCsv(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw MakeInputError(path, 0, "", "a readable command CSV file", "a file that cannot be opened");
   std::string line;
-  if (!std::getline(in, line)) {
+  if (!GetLine(in, line, path, 1)) {
     throw MakeInputError(path, 1, "", "a header line naming t_s and cmd1_rad_s..cmd4_rad_s", "an empty file");
   }
   const std::vector<Cell> header = SplitCells(line);
@@ -150,7 +151,7 @@ CommandLog ReadCommandCsv(const std::filesystem::path& path) {
   log.throttle = throttle;
   std::vector<double> times;
   std::vector<int> lines;
-  for (int number = 2; std::getline(in, line); ++number) {
+  for (int number = 2; GetLine(in, line, path, number); ++number) {
     if (Trim(line).empty()) continue;
     const std::vector<Cell> cells = SplitCells(line);
     if (cells.size() != header.size()) {
