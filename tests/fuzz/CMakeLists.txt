@@ -3,7 +3,7 @@
 # translation unit, replay_main.cpp) and one ctest per target replaying its seeds (seed_sources.txt) and
 # its regression inputs (regressions/<target>/), so that every input that ever misbehaved stays a test.
 set(QUADTUNE_FUZZ_TARGETS airframe_file gains_file problem_file motor_log trajectory_csv checkpoint px4_file
-    ardupilot_file betaflight_file param_script ulog dataflash blackbox_csv log_file log_vehicle)
+    ardupilot_file betaflight_file c_file param_script ulog dataflash blackbox_csv log_file log_vehicle)
 
 if(QUADTUNE_FUZZ)
   add_custom_target(quadtune_fuzz)

@@ -38,6 +38,9 @@
 #define QUADTUNE_FUZZ_ENTRY FuzzBetaflightFile
 #include "tests/fuzz/fuzz_betaflight_file.cpp"
 #undef QUADTUNE_FUZZ_ENTRY
+#define QUADTUNE_FUZZ_ENTRY FuzzCFile
+#include "tests/fuzz/fuzz_c_file.cpp"
+#undef QUADTUNE_FUZZ_ENTRY
 #define QUADTUNE_FUZZ_ENTRY FuzzParamScript
 #include "tests/fuzz/fuzz_param_script.cpp"
 #undef QUADTUNE_FUZZ_ENTRY
@@ -71,6 +74,7 @@ const std::map<std::string, Entry, std::less<>> kTargets = {
     {"px4_file", FuzzPx4File},
     {"ardupilot_file", FuzzArdupilotFile},
     {"betaflight_file", FuzzBetaflightFile},
+    {"c_file", FuzzCFile},
     {"param_script", FuzzParamScript},
     {"ulog", FuzzUlog},
     {"dataflash", FuzzDataflash},
