@@ -41,8 +41,9 @@ bool IsParameterName(const std::string& name) {
 
 int Integer(const std::string& text, const std::filesystem::path& path, int line, const char* what) {
   const std::optional<double> v = ParseNumber(text);
-  if (!v || *v != static_cast<double>(static_cast<int>(*v))) throw MakeInputError(path, line, what, "an integer", Quoted(text));
-  return static_cast<int>(*v);
+  const std::optional<int> whole = v ? WholeInt(*v) : std::nullopt;
+  if (!whole) throw MakeInputError(path, line, what, "an integer", Quoted(text));
+  return *whole;
 }
 
 }  // namespace

@@ -17,4 +17,8 @@ std::string Text17(double value);
 /// Returns nullopt for anything else, including "nan", "inf" and hexadecimal.
 std::optional<double> ParseNumber(std::string_view text);
 
+/// `value` as an int when it is a whole number an int can hold; nullopt otherwise (NaN, ±inf, 2.5,
+/// 1e95: converting those with static_cast<int> is undefined behaviour).
+std::optional<int> WholeInt(double value);
+
 }  // namespace quadtune
