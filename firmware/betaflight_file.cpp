@@ -63,10 +63,9 @@ CurrentFile ReadBetaflightCurrent(const std::filesystem::path& path, int profile
       std::string index;
       words >> index;
       const std::optional<double> v = ParseNumber(index);
-      if (!v || *v < 0 || *v != static_cast<double>(static_cast<int>(*v))) {
-        throw MakeInputError(path, n, "profile", "a profile index 0..3", Quoted(index));
-      }
-      current_profile = static_cast<int>(*v);
+      const std::optional<int> whole = v ? WholeInt(*v) : std::nullopt;
+      if (!whole || *whole < 0) throw MakeInputError(path, n, "profile", "a profile index 0..3", Quoted(index));
+      current_profile = *whole;
       continue;
     }
     if (command != "set") continue;
