@@ -24,6 +24,8 @@ target_include_directories(quadtune_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(quadtune_fuzz_replay PRIVATE QUADTUNE_FUZZ_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 quadtune_text_warnings(quadtune_fuzz_replay)
 
+# A new regression input (or target folder) re-runs this at the next build.
+file(GLOB_RECURSE regression_inputs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/regressions/*")
 # seed_sources.txt: "<target> <path>…" per line, paths relative to the source tree.
 file(STRINGS seed_sources.txt seed_lines REGEX "^[a-z]")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS seed_sources.txt)
