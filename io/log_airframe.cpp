@@ -48,7 +48,15 @@ void Px4Rotors(const Parameters& p, LogAirframeHints& hints) {
     hints.notes.push_back("no CA_ROTOR_COUNT (PX4 before v1.14 used mixer files): the rotors are to be filled by hand");
     return;
   }
-  for (int i = 0; i < static_cast<int>(*count); ++i) {
+  // PX4 has CA_ROTOR0..CA_ROTOR11; anything else is no count to loop over (2e9 took minutes and GBs).
+  constexpr int kMaxPx4Rotors = 12;
+  const std::optional<int> rotors = WholeInt(*count);
+  if (!rotors || *rotors < 0 || *rotors > kMaxPx4Rotors) {
+    hints.notes.push_back("CA_ROTOR_COUNT " + Num(*count) + " is no rotor count (0.." + std::to_string(kMaxPx4Rotors) +
+                          "): the rotors are to be filled by hand");
+    return;
+  }
+  for (int i = 0; i < *rotors; ++i) {
     const std::string prefix = "CA_ROTOR" + std::to_string(i) + "_";
     const std::optional<double> px = Find(p, prefix + "PX"), py = Find(p, prefix + "PY"), pz = Find(p, prefix + "PZ");
     const std::optional<double> km = Find(p, prefix + "KM");
@@ -79,7 +87,8 @@ void ArduPilotRotors(const Parameters& p, LogAirframeHints& hints) {
     double angle_cw_deg;
     int spin;
   };
-  const int cls = static_cast<int>(*frame_class), type = static_cast<int>(frame_type.value_or(1));
+  // -1 for a value that is no int (matches no frame below).
+  const int cls = WholeInt(*frame_class).value_or(-1), type = WholeInt(frame_type.value_or(1)).value_or(-1);
   std::vector<Motor> motors;
   std::string type_name;
   if (cls == 1 && type == 0) motors = {{90, 1}, {-90, 1}, {0, -1}, {180, -1}}, type_name = "plus";
