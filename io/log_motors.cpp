@@ -111,7 +111,7 @@ FlightLogMotors UlogMotors(const std::filesystem::path& path, const logs::LogSum
   const Topic commands = UlogCommands(path, summary, found);
   int count = 0;
   if (const std::vector<double>* c = esc.Column("esc_count"); c && !c->empty()) {
-    count = static_cast<int>(*std::max_element(c->begin(), c->end()));
+    count = WholeInt(*std::max_element(c->begin(), c->end())).value_or(0);  // a logged 1e30 is no count
   }
   for (int slot = 0; slot < std::min(count, 8); ++slot) {
     const int motor = UlogSlotMotor(esc, slot);
@@ -131,7 +131,7 @@ int DataflashMotorOutput(const logs::LogSummary& summary, int motor) {
   int output = motor + 1;
   for (int n = 1; n <= 32; ++n) {
     const std::optional<double> function = LogParameter(summary, "SERVO" + std::to_string(n) + "_FUNCTION");
-    if (function && static_cast<int>(*function) == 33 + motor) output = n;
+    if (function && WholeInt(*function) == 33 + motor) output = n;
   }
   return output;
 }
