@@ -3,15 +3,8 @@
 // line break: they used to read on until std::bad_alloc.
 #include "io/line_reader.hpp"
 
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <csignal>
-#include <fcntl.h>
 #include <functional>
 #include <sstream>
-#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -22,6 +15,7 @@
 #include "io/input_error.hpp"
 #include "io/trajectory_csv.hpp"
 #include "tests/app/app_test_util.hpp"
+#include "tests/io/fed_fifo.hpp"
 
 namespace quadtune {
 namespace {
@@ -57,32 +51,15 @@ TEST(LineReader, ALineOverTheCapIsAnInputErrorNamingFileAndLine) {
   EXPECT_EQ(kMaxLineBytes, std::size_t{1} << 20);
 }
 
-// `bytes` zero bytes through a FIFO at `path`, written by a thread, for the reader `read` (which may
-// stop early: the writer then gets EPIPE and stops).
+// The InputError of `read` on `bytes` zero bytes through a FIFO at `path`.
 std::string ErrorOnZeros(const std::filesystem::path& path, std::size_t bytes, const std::function<void()>& read) {
-  std::signal(SIGPIPE, SIG_IGN);
-  EXPECT_EQ(::mkfifo(path.c_str(), 0600), 0);
-  std::thread writer([&] {
-    const int fd = ::open(path.c_str(), O_WRONLY);
-    if (fd < 0) return;
-    const std::string block(std::size_t{1} << 16, '\0');
-    for (std::size_t sent = 0; sent < bytes;) {
-      const ssize_t n = ::write(fd, block.data(), std::min(block.size(), bytes - sent));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;
-      sent += static_cast<std::size_t>(n);
-    }
-    ::close(fd);
-  });
-  std::string error = "no error";
+  const test::FedFifo fifo(path, '\0', bytes);
   try {
     read();
   } catch (const InputError& e) {
-    error = e.what();
+    return e.what();
   }
-  writer.join();
-  std::filesystem::remove(path);
-  return error;
+  return "no error";
 }
 
 TEST(LineReader, ReadersRefuseAStreamOfZeros) {

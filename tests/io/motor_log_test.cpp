@@ -3,20 +3,14 @@
 // mapping with units, and every bad input as one clear InputError/UsageError line.
 #include "io/motor_log.hpp"
 
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <csignal>
 #include <cmath>
-#include <fcntl.h>
 #include <numbers>
-#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "io/input_error.hpp"
 #include "tests/app/app_test_util.hpp"
+#include "tests/io/fed_fifo.hpp"
 
 namespace quadtune::app {
 namespace {
@@ -255,38 +249,12 @@ TEST(MotorLogErrors, BadOptionsAreUsageErrors) {
   EXPECT_NE(ErrorOf(path, r).find("usage: --format csv: expected --time, --command and --speed"), std::string::npos);
 }
 
-// A FIFO at `path` fed `bytes` bytes of `fill` by a thread (then closed), as a pipe or /dev/zero feeds
-// the reader, but of bounded size. The reader may stop early: the writer then gets EPIPE and stops.
-class FedFifo {
- public:
-  FedFifo(const std::filesystem::path& path, char fill, std::size_t bytes) {
-    std::signal(SIGPIPE, SIG_IGN);
-    EXPECT_EQ(::mkfifo(path.c_str(), 0600), 0);
-    writer_ = std::thread([path, fill, bytes] {
-      const int fd = ::open(path.c_str(), O_WRONLY);
-      if (fd < 0) return;
-      const std::string block(std::size_t{1} << 16, fill);
-      for (std::size_t sent = 0; sent < bytes;) {
-        const ssize_t n = ::write(fd, block.data(), std::min(block.size(), bytes - sent));
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;
-        sent += static_cast<std::size_t>(n);
-      }
-      ::close(fd);
-    });
-  }
-  ~FedFifo() { writer_.join(); }
-
- private:
-  std::thread writer_;
-};
-
 TEST(MotorLogErrors, AStreamOfZerosIsRefusedAtItsFirstBlock) {
   // identify --log /dev/zero read the stream whole (past 1 GB) before std::bad_alloc.
   ScratchDir dir;
   const std::filesystem::path zeros = dir / "zeros";
   {
-    const FedFifo fifo(zeros, '\0', std::size_t{64} << 20);
+    const quadtune::test::FedFifo fifo(zeros, '\0', std::size_t{64} << 20);
     EXPECT_EQ(ErrorOf(zeros, {}), "input: " + zeros.string() +
                                       ": expected a text CSV file, found binary data (a raw blackbox .BFL? decode it "
                                       "to CSV first)");
@@ -299,7 +267,7 @@ TEST(MotorLogErrors, ALogLongerThanTheLimitIsRefusedNamingIt) {
   request.max_log_bytes = std::size_t{1} << 20;
   const std::filesystem::path endless = dir / "one_line";
   {
-    const FedFifo fifo(endless, 'a', std::size_t{8} << 20);  // one line of 8 MiB, no newline
+    const quadtune::test::FedFifo fifo(endless, 'a', std::size_t{8} << 20);  // one line of 8 MiB, no newline
     EXPECT_EQ(ErrorOf(endless, request), "input: " + endless.string() +
                                              ": expected a motor log CSV of at most 1 MiB (cut it to the steps to "
                                              "fit), found more than that");
