@@ -12,11 +12,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(QUADTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(QUADTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QUADTUNE_BUILD_BENCH "Build the Google Benchmark suite" ON)
+# tests/fuzz/FUZZING.md: with clang, the readers' fuzz targets as libFuzzer binaries (ASan + UBSan, every
+# library instrumented for coverage); off, the same targets replay their regression corpus in ctest.
+option(QUADTUNE_FUZZ "Build tests/fuzz as libFuzzer binaries (clang only)" OFF)
 
 # Warnings are errors for the project's own code only (targets call quadtune_warnings()).
 function(quadtune_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                            -Wno-sign-conversion -Werror)
+  # The gate is g++'s warnings; clang's extra ones in a fuzzing build are not to stop it.
+  if(QUADTUNE_FUZZ)
+    target_compile_options(${target} PRIVATE -Wno-error)
+  endif()
 endfunction()
 
 # GCC 12 reports a false -Wrestrict inside std::string's operator+("literal", string) at -O2
@@ -37,6 +44,21 @@ if(QUADTUNE_SANITIZE)
   # in CovarianceImpl's BDCSVD). glibc's and ASan's malloc are both 16-byte aligned on x86-64, so tell
   # our Eigen what Ceres's Eigen already assumes.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+if(QUADTUNE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QUADTUNE_FUZZ needs clang (libFuzzer), found ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # Every library gets libFuzzer's coverage instrumentation; only the targets link its main
+  # (tests/fuzz/CMakeLists.txt). Same Eigen alignment rule as QUADTUNE_SANITIZE above.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # clang wants target_clones on a function's first declaration (core/*_lanes.cpp put it on the
+  # definition, which GCC accepts); the fuzzers need no AVX2 clone, so the attribute becomes a no-op.
+  add_compile_options("-Dtarget_clones(...)=unused")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/line_reader.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune {
@@ -40,8 +41,9 @@ bool IsParameterName(const std::string& name) {
 
 int Integer(const std::string& text, const std::filesystem::path& path, int line, const char* what) {
   const std::optional<double> v = ParseNumber(text);
-  if (!v || *v != static_cast<double>(static_cast<int>(*v))) throw MakeInputError(path, line, what, "an integer", Quoted(text));
-  return static_cast<int>(*v);
+  const std::optional<int> whole = v ? WholeInt(*v) : std::nullopt;
+  if (!whole) throw MakeInputError(path, line, what, "an integer", Quoted(text));
+  return *whole;
 }
 
 }  // namespace
@@ -77,7 +79,7 @@ CurrentFile ReadPx4Current(const std::filesystem::path& path) {
   CurrentFile file;
   file.path = path;
   std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
+  for (int n = 1; GetLine(in, line, path, n); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;

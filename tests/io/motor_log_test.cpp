@@ -10,6 +10,7 @@
 
 #include "io/input_error.hpp"
 #include "tests/app/app_test_util.hpp"
+#include "tests/io/fed_fifo.hpp"
 
 namespace quadtune::app {
 namespace {
@@ -246,6 +247,58 @@ TEST(MotorLogErrors, BadOptionsAreUsageErrors) {
   r = {};
   r.format = "csv";
   EXPECT_NE(ErrorOf(path, r).find("usage: --format csv: expected --time, --command and --speed"), std::string::npos);
+}
+
+TEST(MotorLogErrors, AStreamOfZerosIsRefusedAtItsFirstBlock) {
+  // identify --log /dev/zero read the stream whole (past 1 GB) before std::bad_alloc.
+  ScratchDir dir;
+  const std::filesystem::path zeros = dir / "zeros";
+  {
+    const quadtune::test::FedFifo fifo(zeros, '\0', std::size_t{64} << 20);
+    EXPECT_EQ(ErrorOf(zeros, {}), "input: " + zeros.string() +
+                                      ": expected a text CSV file, found binary data (a raw blackbox .BFL? decode it "
+                                      "to CSV first)");
+  }
+}
+
+TEST(MotorLogErrors, ALogLongerThanTheLimitIsRefusedNamingIt) {
+  ScratchDir dir;
+  MotorLogRequest request = Mapped("t", "u", "w");
+  request.max_log_bytes = std::size_t{1} << 20;
+  const std::filesystem::path endless = dir / "one_line";
+  {
+    const quadtune::test::FedFifo fifo(endless, 'a', std::size_t{8} << 20);  // one line of 8 MiB, no newline
+    EXPECT_EQ(ErrorOf(endless, request), "input: " + endless.string() +
+                                             ": expected a motor log CSV of at most 1 MiB (cut it to the steps to "
+                                             "fit), found more than that");
+  }
+  const auto one_line = WriteFile(dir / "one_line.csv", std::string(100000, 'a'));
+  EXPECT_EQ(ErrorOf(one_line, request), "input: " + one_line.string() +
+                                            ":1: expected a header line naming the columns, at most 64 KiB, found a "
+                                            "line of 97.66 KiB ('" + std::string(40, 'a') + "…')");
+  const auto file = WriteFile(dir / "big.csv", "t,u,w\n" + std::string((std::size_t{1} << 20) + 1, '0'));
+  EXPECT_NE(ErrorOf(file, request).find("at most 1 MiB"), std::string::npos);
+  request.max_log_bytes = std::size_t{2} << 20;
+  EXPECT_EQ(ErrorOf(file, request).find("at most"), std::string::npos);  // a limit is no limit below it
+  EXPECT_EQ(kMaxMotorLogBytes, std::size_t{512} << 20);
+}
+
+TEST(MotorLog, QuotedCellsAsBefore) {
+  // The cells are split when read (memory near the file's size): quotes, "" and commas inside quotes,
+  // spaces around cells, a quote inside an unquoted cell, and cells missing at the end of a row.
+  ScratchDir dir;
+  const auto path = WriteFile(dir / "q.csv", "\"t\",\"a, \"\"u\"\"\", w \n"
+                                              "0, \" 0.5 \" ,100\n"
+                                              "0.01,\"0.5\",\"2\"00\n"
+                                              "0.02,0.5\n"
+                                              "0.03,0.5,300,\n");
+  const MotorLog log = ReadMotorLog(path, Mapped("t", "a, \"u\"", "w"));
+  ASSERT_EQ(log.channels.size(), 1u);
+  EXPECT_EQ(log.rows, 4);
+  EXPECT_EQ(log.command_columns, std::vector<std::string>{"a, \"u\""});
+  const auto bad = WriteFile(dir / "r.csv", "t,u,w\n0,0.5,1\"0\n0.01,0.5,100\n");
+  EXPECT_EQ(ErrorOf(bad, Mapped("t", "u", "w")),
+            "input: " + bad.string() + ":2:3: column 'w': expected a number, found '1\"0'");
 }
 
 TEST(MotorLog, MappingTexts) {

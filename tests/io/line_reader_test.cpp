@@ -1,0 +1,79 @@
+// Lines with a cap (io/line_reader.hpp): std::getline's results on ordinary text, and a clear InputError
+// from every reader built on it when a stream of zeros (as /dev/zero gives, but of bounded size) has no
+// line break: they used to read on until std::bad_alloc.
+#include "io/line_reader.hpp"
+
+#include <functional>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "firmware/ardupilot_file.hpp"
+#include "firmware/betaflight_file.hpp"
+#include "firmware/c_file.hpp"
+#include "firmware/px4_file.hpp"
+#include "io/input_error.hpp"
+#include "io/trajectory_csv.hpp"
+#include "tests/app/app_test_util.hpp"
+#include "tests/io/fed_fifo.hpp"
+
+namespace quadtune {
+namespace {
+
+TEST(LineReader, GivesWhatStdGetlineGives) {
+  for (const std::string text : {"", "a", "a\n", "a\nb", "\n\nc\r\n", "x\n\n"}) {
+    std::istringstream ours(text), theirs(text);
+    std::string line, expected;
+    for (int n = 1;; ++n) {
+      const bool got = GetLine(ours, line, "f", n);
+      const bool want = static_cast<bool>(std::getline(theirs, expected));
+      ASSERT_EQ(got, want) << "text '" << text << "', line " << n;
+      EXPECT_EQ(ours.eof(), theirs.eof());
+      if (!got) break;
+      EXPECT_EQ(line, expected);
+    }
+  }
+}
+
+TEST(LineReader, ALineOverTheCapIsAnInputErrorNamingFileAndLine) {
+  std::istringstream in("short\n" + std::string(100, 'x') + "\n");
+  std::string line;
+  EXPECT_TRUE(GetLine(in, line, "file.txt", 1, 100));
+  EXPECT_TRUE(GetLine(in, line, "file.txt", 2, 100));  // exactly the cap
+  std::istringstream longer(std::string(101, 'x'));
+  try {
+    (void)GetLine(longer, line, "file.txt", 7, 100);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "file.txt:7: expected a line of at most 100 bytes, found a longer one (binary data, or a "
+                           "file without line breaks?)");
+  }
+  EXPECT_EQ(kMaxLineBytes, std::size_t{1} << 20);
+}
+
+// The InputError of `read` on `bytes` zero bytes through a FIFO at `path`.
+std::string ErrorOnZeros(const std::filesystem::path& path, std::size_t bytes, const std::function<void()>& read) {
+  const test::FedFifo fifo(path, '\0', bytes);
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(LineReader, ReadersRefuseAStreamOfZeros) {
+  app::test::ScratchDir dir;
+  const std::filesystem::path zeros = dir / "zeros";
+  const std::size_t bytes = std::size_t{8} << 20;  // 8 MiB: past the cap, far from /dev/zero's forever
+  const std::string expected = zeros.string() + ":1: expected a line of at most 1 MiB, found a longer one (binary "
+                                                 "data, or a file without line breaks?)";
+  EXPECT_EQ(ErrorOnZeros(zeros, bytes, [&] { (void)ReadCommandCsv(zeros); }), expected);
+  EXPECT_EQ(ErrorOnZeros(zeros, bytes, [&] { (void)ReadPx4Current(zeros); }), expected);
+  EXPECT_EQ(ErrorOnZeros(zeros, bytes, [&] { (void)ReadArduPilotCurrent(zeros); }), expected);
+  EXPECT_EQ(ErrorOnZeros(zeros, bytes, [&] { (void)ReadBetaflightCurrent(zeros, 0); }), expected);
+  EXPECT_EQ(ErrorOnZeros(zeros, bytes, [&] { (void)ReadCCurrent(zeros); }), expected);
+}
+
+}  // namespace
+}  // namespace quadtune
