@@ -15,6 +15,7 @@ packages=(
   gnuplot-nox              # plots (PNG/SVG)
   clang                    # the fuzz stage of .ci/run: clang 14 builds tests/fuzz as libFuzzer binaries
   libclang-rt-14-dev       # libFuzzer itself (libclang_rt.fuzzer*.a) and the ASan/UBSan runtimes for clang 14
+  nlohmann-json3-dev       # tests only: a real JSON parser checks every JSON document quadtune writes
 )
 
 missing=()
