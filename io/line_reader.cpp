@@ -4,6 +4,17 @@
 
 namespace quadtune {
 
+namespace {
+
+// A UTF-8 byte-order mark opening a file (Excel's "CSV UTF-8", Windows editors) is not text: dropped, so
+// that the first header or parameter name is what the user sees.
+bool WithoutByteOrderMark(std::string& line, int line_number, bool read) {
+  if (line_number == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);
+  return read;
+}
+
+}  // namespace
+
 bool GetLine(std::istream& in, std::string& line, const std::filesystem::path& file, int line_number,
              std::size_t max_bytes) {
   line.clear();
@@ -15,9 +26,9 @@ bool GetLine(std::istream& in, std::string& line, const std::filesystem::path& f
     if (std::streambuf::traits_type::eq_int_type(c, std::streambuf::traits_type::eof())) {
       // As std::getline: eof, and failure only when nothing at all was read.
       in.setstate(line.empty() ? std::ios::eofbit | std::ios::failbit : std::ios::eofbit);
-      return !line.empty();
+      return WithoutByteOrderMark(line, line_number, !line.empty());
     }
-    if (c == '\n') return true;
+    if (c == '\n') return WithoutByteOrderMark(line, line_number, true);
     if (line.size() >= max_bytes) {
       const std::string limit = max_bytes % (std::size_t{1} << 20) == 0
                                     ? std::to_string(max_bytes >> 20) + " MiB"

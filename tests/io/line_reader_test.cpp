@@ -35,6 +35,22 @@ TEST(LineReader, GivesWhatStdGetlineGives) {
   }
 }
 
+// A UTF-8 byte-order mark (Excel's CSV UTF-8) used to become part of the first header or parameter name
+// ("expected a column named t_s, found the header '\xEF\xBB\xBFt_s,…'"; issue 13 item 11).
+TEST(LineReader, TheFirstLineLosesAByteOrderMark) {
+  std::istringstream in("\xEF\xBB\xBF" "t_s,x\n\xEF\xBB\xBF" "kept\n");
+  std::string line;
+  ASSERT_TRUE(GetLine(in, line, "f", 1));
+  EXPECT_EQ(line, "t_s,x");
+  ASSERT_TRUE(GetLine(in, line, "f", 2));
+  EXPECT_EQ(line, "\xEF\xBB\xBF" "kept");  // only the file's first bytes are a mark
+  app::test::ScratchDir dir;
+  const auto params = app::test::WriteFile(dir / "bom.params", "\xEF\xBB\xBF" "1\t1\tMC_ROLLRATE_P\t0.15\t9\n");
+  const CurrentFile current = ReadPx4Current(params);
+  ASSERT_EQ(current.parameters.size(), 1u);
+  EXPECT_EQ(current.parameters[0].name, "MC_ROLLRATE_P");
+}
+
 TEST(LineReader, ALineOverTheCapIsAnInputErrorNamingFileAndLine) {
   std::istringstream in("short\n" + std::string(100, 'x') + "\n");
   std::string line;
