@@ -272,6 +272,7 @@ int RunExport(const std::vector<std::string>& args, std::ostream& out, std::ostr
   if (current_path) {
     current = ReadCurrentParameters(format, *current_path, profile);
     CheckCurrentValues(e.plan, *current);
+    for (const std::string& r : current->repeated) err << "warning: " << r << "\n";
     if (format == "px4" && current->vehicle_id) {
       if (!vm.count("vehicle-id")) {
         px4.vehicle_id = *current->vehicle_id;

@@ -85,6 +85,12 @@ std::vector<std::string> HeaderLines(const ExportPlan& plan, const ExportSource&
 }
 
 void CurrentFile::Add(std::string name, double value, int line) {
+  if (const auto it = index.find(name); it != index.end()) {
+    const CurrentParameter& first = parameters[it->second];
+    repeated.push_back(path.string() + ":" + std::to_string(line) + ": " + name + " set again (before at line " +
+                       std::to_string(first.line) + ", " + Short(first.value) + "): the last value, " + Short(value) +
+                       ", is the one compared, as the firmware keeps it");
+  }
   index[name] = parameters.size();
   parameters.push_back({std::move(name), value, line});
 }
@@ -224,6 +230,7 @@ CurrentFile ReadCurrentFromLog(const std::filesystem::path& path) {
   file.source = summary.format == "ulog" ? "ULog" : summary.format == "dataflash" ? "DataFlash log" : summary.format;
   for (const logs::Parameter& p : summary.parameters) file.Add(p.name, p.value, 0);
   for (const logs::ParameterChange& c : summary.parameter_changes) file.Add(c.name, c.value, 0);
+  file.repeated.clear();  // a change during the flight is the log's record, not a file set twice
   if (file.parameters.empty()) {
     throw MakeInputError(path, 0, "", "a flight log that records the vehicle's parameters", "no parameters in it");
   }

@@ -66,6 +66,7 @@ struct CurrentFile {
   std::map<std::string, std::size_t, std::less<>> index;  ///< name → position (the last one wins)
   std::optional<int> vehicle_id, component_id;            ///< PX4/QGC .params only
   int skipped_lines = 0;  ///< lines that set no parameter (a PX4 airframe file's shell lines)
+  std::vector<std::string> repeated;  ///< one line per parameter set a second time (the last one wins)
   std::string source = "parameter file";  ///< or "ULog", "DataFlash log": where the values come from
   void Add(std::string name, double value, int line);
   [[nodiscard]] const CurrentParameter* Find(const std::string& name) const;

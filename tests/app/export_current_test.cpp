@@ -277,5 +277,19 @@ TEST(ExportCurrent, ADirectoryIsSaidToBeOne) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.params"));
 }
 
+// A parameter set twice in a saved file: the last value is compared (the firmware keeps it), and said.
+TEST(ExportCurrent, AParameterSetTwiceIsWarnedAboutAndTheLastValueTaken) {
+  ScratchDir dir;
+  const auto current = WriteFile(dir / "twice.params", "1\t1\tMC_ROLLRATE_P\t0.15\t9\n1\t1\tMC_ROLLRATE_P\t0.2\t9\n");
+  const auto run = Cli({"export", "--gains", Source("configs/gains/cascade_px4_x500.yaml"), "--airframe",
+                        Source("configs/airframes/px4_x500.yaml"), "--format", "px4", "--current", current.string(),
+                        "--out", (dir / "x.params").string()});
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("twice.params:2: MC_ROLLRATE_P set again (before at line 1, 0.15): the last value, 0.2"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.out.find("MC_ROLLRATE_P     0.2 "), std::string::npos) << run.out;
+}
+
 }  // namespace
 }  // namespace quadtune::app
