@@ -244,7 +244,13 @@ int RunInit(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       gyro_from = "from " + current_path.filename().string();
     }
   }
-  const std::vector<std::string> set = SetGainsFromFirmwareValues(firmware, gains, airframe.airframe, values);
+  std::vector<std::string> set;
+  try {
+    set = SetGainsFromFirmwareValues(firmware, gains, airframe.airframe, values);
+  } catch (const std::invalid_argument& e) {
+    const std::string from = vm.count("current") ? vm["current"].as<std::string>() : gains_in.string();
+    throw InputError(from + ": " + e.what());
+  }
 
   Problem problem;
   problem.name = airframe.airframe.name + "_" + key;

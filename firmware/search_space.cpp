@@ -440,7 +440,12 @@ std::vector<std::string> SetGainsFromFirmwareValues(Firmware firmware, CascadePa
       if (it == values.end()) continue;
       const auto [slope, offset] = r.affine[k];
       const double value = (it->second - offset) / slope;
-      if (!(value >= f.info.valid_min && value <= f.info.valid_max)) break;
+      if (!(std::isfinite(value) && value >= f.info.valid_min && value <= f.info.valid_max)) {
+        throw std::invalid_argument(r.moved[k] + ": expected a value that gives " + f.key + " in [" +
+                                    Short(f.info.valid_min * f.info.file_scale) + ", " +
+                                    Short(f.info.valid_max * f.info.file_scale) + "], found " + Short(it->second) +
+                                    " (" + f.key + " = " + Short(value * f.info.file_scale) + ")");
+      }
       Field(gains, f.key) = value;
       for (const std::string& name : followers) Field(gains, name) = value;
       set.push_back(f.key + " = " + Short(value * f.info.file_scale) + " from " + r.moved[k] + " " +

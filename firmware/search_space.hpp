@@ -52,7 +52,9 @@ std::map<std::string, double, std::less<>> FirmwareDefaults(Firmware firmware);
 /// `gains` with every gain set so that export's conversion on `airframe` gives `values` (firmware name
 /// → value in the firmware's units): the inverse of the conversion, gain by gain (the firmware's shared
 /// parameters set both axes). Values of parameters no single gain makes (MPC_THR_HOVER) are left out.
-/// Returns one line per gain set ("rate_pid.roll.kp = 110.6 from MC_ROLLRATE_P 0.15").
+/// Returns one line per gain set ("rate_pid.roll.kp = 110.6 from MC_ROLLRATE_P 0.15"). Throws
+/// std::invalid_argument naming the firmware parameter when its value gives a gain outside the gain's
+/// valid range or not finite (a vehicle's 1e308).
 std::vector<std::string> SetGainsFromFirmwareValues(Firmware firmware, CascadeParams& gains, const Airframe& airframe,
                                                     const std::map<std::string, double, std::less<>>& values);
 

@@ -66,6 +66,15 @@ TEST(InitCli, StartGainsAreTheFirmwaresDefaultsOnTheAirframe) {
   EXPECT_EQ(ardupilot.code, 1);
   EXPECT_NE(ardupilot.err.find("PSC_ACCZ_FF"), std::string::npos) << ardupilot.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "ap.yaml"));
+  // A vehicle value no gain can take (1e308) is refused naming it; it leaked an internal error before.
+  const auto huge = test::WriteFile(dir / "huge.params", "1\t1\tMC_ROLLRATE_P\t1e308\t9\n");
+  const auto absurd = Cli({"init", "--airframe", Airframe("px4_x500"), "--firmware", "px4", "--current",
+                           huge.string(), "--out", (dir / "h.yaml").string()});
+  EXPECT_EQ(absurd.code, 1);
+  EXPECT_NE(absurd.err.find("huge.params: MC_ROLLRATE_P: expected a value that gives rate_pid.roll.kp in"),
+            std::string::npos)
+      << absurd.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "h.yaml"));
 }
 
 TEST(InitCli, TheVehiclesParametersAreTheStartGains) {
