@@ -242,6 +242,7 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
   o.threads = vm["threads"].as<int>();
   if (vm.count("sample")) {
     o.first_sample = vm["sample"].as<int>();
+    if (o.first_sample < 0) throw UsageError("--sample: expected a case number >= 0, found " + std::to_string(o.first_sample));
     o.samples = 1;
   }
   try {

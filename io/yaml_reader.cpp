@@ -140,7 +140,7 @@ YamlMap YamlMap::LoadFile(const std::filesystem::path& path, std::string_view wh
     throw MakeInputError(path, 0, "", "an existing " + std::string(what), "no such file");
   }
   if (std::filesystem::is_directory(status)) {
-    throw MakeInputError(path, 0, "", "an " + std::string(what) + " (a YAML file)", "a directory");
+    throw MakeInputError(path, 0, "", "a YAML " + std::string(what), "a directory");
   }
   std::ifstream in(path);
   if (!in) throw MakeInputError(path, 0, "", "a readable " + std::string(what), "a file that cannot be opened");

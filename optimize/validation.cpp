@@ -30,7 +30,9 @@ std::string Failure(const RunCost& r, const HardLimits& limits) {
 void ValidationOptions::Validate() const {
   if (samples < 1 || samples > 10'000'000) throw std::invalid_argument("samples: expected 1..10000000");
   if (first_sample < 0) throw std::invalid_argument("first sample: expected 0 or more");
-  if (!(widen > 0.0 && widen <= 20.0)) throw std::invalid_argument("widen: expected a factor in (0, 20]");
+  if (!(widen > 0.0 && widen <= 20.0)) {
+    throw std::invalid_argument("widen: expected a factor in (0, 20], found " + Format("%g", widen));
+  }
   if (threads < 1 || threads > 256) throw std::invalid_argument("threads: expected 1..256");
   // Problem::Validate allows at most 1000 airframes in one spread: the cases are flown in batches.
   if (batch < 1 || batch > 1000) throw std::invalid_argument("batch: expected 1..1000");
