@@ -377,6 +377,10 @@ FirmwareSearch SearchForFirmware(const Problem& problem, double gyro_cutoff_hz) 
 
   const FirmwareGyroFilter filter = GyroFilterOf(p.firmware);
   const double cutoff = gyro_cutoff_hz < 0.0 ? filter.default_cutoff_hz : gyro_cutoff_hz;
+  if (!(cutoff < 0.5 * p.simulation.physics_rate_hz)) {  // the simulated filter runs at the physics rate
+    throw std::invalid_argument("firmware_gyro_cutoff_hz: expected 0 (off) or a cut-off below half the physics rate (" +
+                                Short(0.5 * p.simulation.physics_rate_hz) + " Hz), found " + Short(cutoff) + " Hz");
+  }
   for (ScenarioTerm& term : p.scenarios) {
     SensorParams& sensors = term.scenario.environment.sensors;
     if (sensors.gyro_cutoff_hz == 0.0) sensors.gyro_cutoff_hz = cutoff;

@@ -103,6 +103,8 @@ TEST(FirmwareSearch, PaperProblemForPx4GetsPx4sTiesFormFilterAndRanges) {
   // The vehicle's own cut-off when given; 0 leaves the gyro unfiltered.
   EXPECT_EQ(SearchForFirmware(problem, 80.0).problem.scenarios[0].scenario.environment.sensors.gyro_cutoff_hz, 80.0);
   EXPECT_EQ(SearchForFirmware(problem, 0.0).problem.scenarios[0].scenario.environment.sensors.gyro_cutoff_hz, 0.0);
+  // A cut-off the simulated filter cannot run at (the physics rate is 1 kHz) is said to be that.
+  EXPECT_THROW((void)SearchForFirmware(problem, 900.0), std::invalid_argument);
 }
 
 TEST(FirmwareSearch, RateGainBoundsAreTheFirmwareRangeThroughExportsConversion) {
