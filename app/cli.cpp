@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/analyze_command.hpp"
 #include "app/compare_command.hpp"
 #include "io/config_paths.hpp"
 #include "io/manifest.hpp"
@@ -31,6 +32,7 @@ constexpr Command kCommands[] = {
     {"simulate", "fly a step, sine, waypoint or wind-hover scenario and measure it, or replay rotor commands"},
     {"tune", "search a controller family's gains for an airframe (NLopt); default: the bundled dclipid_paper problem"},
     {"compare", "the paper's experiments for pid, cascade and dclipid beside the paper's numbers (--tune: tuned first)"},
+    {"analyze", "loop margins and frequency responses of gains on an airframe: Bode and Nyquist figures, L, S, T as CSV"},
     {"identify", "fit motor/ESC lag and delay from a thrust-stand or flight log (Ceres)"},
     {"export", "write gains as a PX4, ArduPilot, Betaflight or C parameter file"},
     {"log", "look into a flight log (PX4 ULog, ArduPilot DataFlash, blackbox CSV): info, csv, params, airframe"},
@@ -96,6 +98,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (command == "log") return RunLog(rest, std::cin, out, err);
     if (command == "init") return RunInit(rest, out, err);
     if (command == "validate") return RunValidate(rest, out, err);
+    if (command == "analyze") return RunAnalyze(rest, out, err);
     throw UsageError("expected a command (" + CommandNames() + "), found " + Quoted(command));
   } catch (const UsageError& e) {
     err << "quadtune " << (command.starts_with("-") ? "" : command + " ") << "usage: " << e.what() << " (see quadtune "

@@ -255,6 +255,7 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
   }
   g << "set output " << GnuplotQuoted(output.temp_path().string()) << "\n"
     << "set grid\nset key box opaque\n"
+    << "set lmargin 11\n"  // the same left margin in every panel: their x axes line up
     << "set multiplot layout " << figure.panels.size() << ",1 title " << GnuplotQuoted(figure.title) << " noenhanced\n";
   for (const PlotPanel& panel : figure.panels) {
     g << "set key " << panel.key_position << "\n";
@@ -265,6 +266,13 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
     } else {
       g << "set autoscale y\n";
     }
+    if (panel.x_range) {
+      g << "set xrange [" << panel.x_range->first << ":" << panel.x_range->second << "]\n";
+    } else {
+      g << "set autoscale x\n";
+    }
+    g << (panel.log_x ? "set logscale x\n" : "unset logscale x\n");
+    if (panel.equal_axes) g << "set size ratio -1\n";
     int tag = 1;
     for (const PlotMarker& m : panel.markers) {
       g << "set arrow " << tag << " from " << m.x << ", graph 0 to " << m.x
@@ -279,7 +287,8 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
       if (c.x.size() != c.y.size()) throw std::invalid_argument("PlotPanels: curve '" + c.label + "' has x and y of different lengths");
       data.push_back(std::make_unique<TempFile>("quadtune-plot-data"));
       WriteCurve(c, data.back()->path());
-      std::string term = GnuplotQuoted(data.back()->path().string()) + " using 1:2 with lines lw " + std::to_string(c.width);
+      std::string term = GnuplotQuoted(data.back()->path().string()) + " using 1:2" +
+                         (c.points ? " with points pt 2 ps " : " with lines lw ") + std::to_string(c.width);
       if (c.dashed) term += " dt 2";
       if (!c.colour.empty()) term += " lc rgb '" + c.colour + "'";
       term += c.label.empty() ? std::string(" notitle") : " title " + GnuplotQuoted(c.label) + " noenhanced";
@@ -290,6 +299,7 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
     for (std::size_t i = 0; i < terms.size(); ++i) g << (i > 0 ? ", " : "") << terms[i];
     g << "\n";
     if (!panel.markers.empty()) g << "unset arrow\nunset label\n";
+    if (panel.equal_axes) g << "set size noratio\n";
   }
   g << "unset multiplot\nset output\n";
   RunGnuplot(g.str(), {&output}, kNeededForPlot);

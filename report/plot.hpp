@@ -62,6 +62,7 @@ struct PlotCurve {
   std::string colour{};           ///< "#rrggbb"; "" = gnuplot's next colour
   double width = 1.5;
   bool dashed = false;
+  bool points = false;            ///< marks at the data points instead of a line (e.g. the critical point −1)
 };
 
 /// A vertical line across a panel at x, labelled at its top (e.g. "wind 2.5 m/s").
@@ -76,7 +77,10 @@ struct PlotPanel {
   std::vector<PlotCurve> curves{};
   std::vector<PlotMarker> markers{};
   std::optional<std::pair<double, double>> y_range{};  ///< default: autoscale
+  std::optional<std::pair<double, double>> x_range{};  ///< default: autoscale
   std::string key_position = "top right";             ///< gnuplot key placement
+  bool log_x = false;                                 ///< logarithmic x axis (Bode plots)
+  bool equal_axes = false;                            ///< one unit is as long on x as on y (Nyquist plots)
 };
 
 struct PlotFigure {

@@ -53,6 +53,11 @@ TEST(JsonDocuments, EveryCommandsJsonParsesWithItsVersions) {
                              "dclipid_paper", "--samples", "3", "--json"});
   ASSERT_EQ(validate.code, 0) << validate.err;
   ExpectDocument(validate.out, "validate");
+  const auto analyze = Cli({"analyze", "--gains", "cascade", "--loops", "rate_yaw", "--quick", "--json", "--out",
+                            (dir / "a").string()});
+  ASSERT_EQ(analyze.code, 0) << analyze.err;
+  ExpectDocument(analyze.out, "analyze");
+  ExpectDocument(ReadFile(dir / "a" / "summary.json"), "analyze");
 }
 
 TEST(JsonDocuments, LogAndIdentifyJsonParseWithTheirVersions) {
