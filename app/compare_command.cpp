@@ -264,7 +264,9 @@ std::string CompareHelp() {
        "Written into DIR (all files appear together at the end):\n"
        "  fig8_step.csv fig8_sine.csv table4_wind_hover.csv fig11_waypoint.csv loop_margins.csv  the tables\n"
        "  claims.csv wind_calibration.csv report.txt compare.json\n"
+       "  frequency_response.csv  every dwell of every loop margin sweep: L, S, T and the fit (quadtune analyze)\n"
        "  step_responses sine_tracking wind_hover_error waypoint_distance (.png and .svg; needs gnuplot)\n"
+       "  bode_<loop> nyquist_<loop>  per loop (rate_roll ... position_z), the controllers overlaid (.png, .svg)\n"
        "  with --tune: <family>_tuned.yaml (loadable by simulate --controller), tuning.csv, *_tuned plots\n\n"
        "Exit codes: 0 ok; 1 bad input (one line naming the file); 2 usage.\n\n"
        "Examples:\n"
@@ -410,6 +412,8 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
   add_text("claims.csv", ClaimsCsv(s.tune ? tuned_claims : claims));
   if (s.tune) add_text("claims_bundled.csv", ClaimsCsv(claims));
   add_text("wind_calibration.csv", CalibrationCsv(calibration));
+  add_text("frequency_response.csv", CompareFrequencyResponseCsv(bundled));
+  if (s.tune) add_text("frequency_response_tuned.csv", CompareFrequencyResponseCsv(tuned));
   if (s.tune) {
     add_text("tuning.csv", TuningCsv(tunings));
     for (std::size_t i = 0; i < tunings.size(); ++i) {

@@ -24,6 +24,7 @@
 #include "io/manifest.hpp"
 #include "io/number_text.hpp"
 #include "io/output_file.hpp"
+#include "report/frequency_plots.hpp"
 #include "report/plot.hpp"
 #include "io/problem_file.hpp"
 #include "io/sha256.hpp"
@@ -584,6 +585,17 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
     files.back()->stream() << content;
     report.outputs.push_back(name);
   }
+  {
+    std::vector<ResponseRows> rows;
+    for (const LoopResponses& r : report.check.responses) {
+      rows.push_back({"initial", LoopKey(r.loop), &r.initial});
+      rows.push_back({"tuned", LoopKey(r.loop), &r.tuned});
+    }
+    const std::string name = "frequency_response.csv";
+    files.push_back(std::make_unique<OutputFile>(out_dir / name, true));
+    files.back()->stream() << FrequencyResponseCsv("gains", rows);
+    report.outputs.push_back(name);
+  }
   for (const auto& [scenario, runs] : result.plots) {
     const std::string name = scenario + ".png";
     auto plot = std::make_unique<OutputFile>(out_dir / name, true);
@@ -596,6 +608,30 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
     }
     files.push_back(std::move(plot));
     report.outputs.push_back(name);
+  }
+  if (written.plot_warning.empty()) {
+    // Bode and Nyquist of each loop, initial vs tuned (the loops both measurements have dwells of).
+    bool drawn = false;
+    for (const LoopResponses& r : report.check.responses) {
+      if (r.initial.response.empty() || r.tuned.response.empty()) continue;
+      const std::vector<LabelledLoop> loops = {{"initial gains", &r.initial, OverlayColour(0)},
+                                               {"tuned gains", &r.tuned, OverlayColour(1)}};
+      const std::string title = LoopName(r.loop) + " loop at hover, " + problem.airframe.name + ", " + report.family +
+                                (r.full_sweep ? " (full sweep)" : " (coarse sweep; quadtune analyze for the full one)");
+      for (const bool bode : {true, false}) {
+        const std::string name = (bode ? "bode_" : "nyquist_") + LoopKey(r.loop) + ".svg";
+        auto plot = std::make_unique<OutputFile>(out_dir / name, true);
+        try {
+          PlotPanels(bode ? BodeFigure(loops, "Bode: " + title) : NyquistFigure(loops, "Nyquist: " + title), *plot);
+        } catch (const InputError& e) {
+          written.plot_warning = e.what();
+          break;
+        }
+        files.push_back(std::move(plot));
+        drawn = true;
+      }
+    }
+    if (drawn) report.outputs.push_back("bode_<loop>.svg, nyquist_<loop>.svg");
   }
   report.outputs.push_back("summary.json");
   report.outputs.push_back("manifest.yaml");
@@ -693,6 +729,9 @@ std::string TuneHelp() {
        "  before_after.csv  every figure of every scenario, initial vs tuned gains, nominal airframe\n"
        "  summary.json      the search: per stage algorithm, termination, costs, evaluations, time; parameters\n"
        "  <scenario>.png    tuned vs initial responses (x, y, z against time; needs gnuplot)\n"
+       "  frequency_response.csv  initial and tuned: every dwell of each loop's sweep, L, S, T and the fit\n"
+       "  bode_<loop>.svg, nyquist_<loop>.svg  initial vs tuned per loop (rate_roll ... position_z): PM, GM, Ms\n"
+       "                    marked; the full sweep for loops with margin limits, else the coarse one\n"
        "  manifest.yaml     inputs with SHA-256, program version, compiler, options used, command line\n"
        "  checkpoint.csv    every evaluation, appended as it happens (what --resume replays)\n\n"
        "Progress (stage, evaluations, best cost, elapsed and remaining time) is shown on stderr when it is a\n"

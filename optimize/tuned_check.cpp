@@ -1,5 +1,6 @@
 #include "optimize/tuned_check.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <stdexcept>
@@ -62,10 +63,36 @@ std::string RunLabel(const RunCost& run, const Spread& spread) {
   return run.scenario + (nominal ? " (nominal airframe)" : " (spread airframe " + std::to_string(sample) + ")");
 }
 
+std::vector<LoopResponses> MeasureResponses(const Objective& objective, const ControllerParams& tuned,
+                                            const MarginCheck& check, int threads) {
+  const Problem& problem = objective.problem();
+  std::vector<LoopResponses> responses;
+  for (const auto kind : {LoopId::Kind::kRate, LoopId::Kind::kPosition}) {
+    for (int axis = 0; axis < 3; ++axis) responses.push_back({.loop = {kind, axis}, .initial = {}, .tuned = {}});
+  }
+  std::vector<std::function<void()>> tasks;
+  for (LoopResponses& r : responses) {
+    const auto measured = std::find_if(check.loops.begin(), check.loops.end(),
+                                       [&](const LoopMarginCheck& c) { return c.loop == r.loop; });
+    if (measured != check.loops.end()) {
+      r.initial = measured->initial;
+      r.tuned = measured->tuned;
+      r.full_sweep = true;
+      continue;
+    }
+    tasks.emplace_back([&objective, &problem, &r] { r.initial = objective.EstimateMargins(&problem.initial, r.loop); });
+    tasks.emplace_back([&objective, &tuned, &r] { r.tuned = objective.EstimateMargins(&tuned, r.loop); });
+  }
+  RunTasks(tasks, threads);
+  return responses;
+}
+
 TunedGainsCheck CheckTunedGains(const Objective& objective, const Eigen::VectorXd& tuned_x, int threads) {
   TunedGainsCheck check;
   check.evaluation = objective.EvaluateDetailed(tuned_x, threads);
-  check.margins = CheckMargins(objective, objective.ParamsFromVector(tuned_x), threads);
+  const ControllerParams tuned = objective.ParamsFromVector(tuned_x);
+  check.margins = CheckMargins(objective, tuned, threads);
+  check.responses = MeasureResponses(objective, tuned, check.margins, threads);
   for (const RunCost& run : check.evaluation.runs) {
     if (run.diverged) check.diverged.push_back(RunLabel(run, objective.problem().spread));
   }

@@ -41,10 +41,24 @@ struct MarginCheck {
 /// invalid measurement with its reason in LoopMargins::note.
 [[nodiscard]] MarginCheck CheckMargins(const Objective& objective, const ControllerParams& tuned, int threads = 1);
 
+/// One loop's frequency response for the initial and the tuned gains (tune's Bode and Nyquist figures).
+struct LoopResponses {
+  LoopId loop;
+  LoopMargins initial, tuned;
+  bool full_sweep = false;  ///< the margin check's full sweep; else the objective's coarse estimate
+};
+
+/// All six loops (rate roll, pitch, yaw, position x, y, z) of the initial and tuned gains on the nominal
+/// airframe: the full sweeps of `check` where it measured them, the coarse estimate elsewhere
+/// (CoarseMarginOptions, 13–19 dwells; ≈ 0.1–0.2 s a loop against ≈ 0.2–1.5 s for the full sweep).
+[[nodiscard]] std::vector<LoopResponses> MeasureResponses(const Objective& objective, const ControllerParams& tuned,
+                                                          const MarginCheck& check, int threads = 1);
+
 /// What the tuned gains do on the problem they were tuned for.
 struct TunedGainsCheck {
   Evaluation evaluation;  ///< every run of the problem (Objective::EvaluateDetailed of the tuned point)
   MarginCheck margins;    ///< the margin limits on the full sweep
+  std::vector<LoopResponses> responses;  ///< MeasureResponses
   /// The runs that diverge, in run order: "step (nominal airframe)", "sine (spread airframe 2)"
   /// (spread airframes counted from 1).
   std::vector<std::string> diverged;
@@ -53,7 +67,7 @@ struct TunedGainsCheck {
 };
 
 /// The check of the point `tuned_x` of `objective` (e.g. TunerSummary::best_x): every run, the divergent
-/// ones named, and CheckMargins. `threads` fly the runs and measure the loops in parallel; the result
+/// ones named, CheckMargins and MeasureResponses. `threads` fly the runs and measure the loops in parallel; the result
 /// does not depend on it (but for MarginCheck::wall_time_s).
 [[nodiscard]] TunedGainsCheck CheckTunedGains(const Objective& objective, const Eigen::VectorXd& tuned_x,
                                               int threads = 1);

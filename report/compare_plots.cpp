@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "report/compare_tables.hpp"
+#include "report/frequency_plots.hpp"
 
 namespace quadtune {
 namespace {
@@ -144,7 +145,7 @@ std::vector<NamedFigure> CompareFigures(const std::vector<ControllerResults>& re
                                         const std::string& label, const std::string& suffix) {
   if (results.empty()) return {};
   const std::string where = airframe_name + ", " + label;
-  return {
+  std::vector<NamedFigure> figures = {
       {"step_responses" + suffix,
        Tracking(results, &ControllerResults::step, "1 m step on x, y, z (paper Fig. 8a-c): " + where, "setpoint", "bottom right")},
       {"sine_tracking" + suffix,
@@ -154,6 +155,35 @@ std::vector<NamedFigure> CompareFigures(const std::vector<ControllerResults>& re
       {"waypoint_distance" + suffix,
        WaypointDistance(results, "flight to (5, 5, 5) m in level-2 wind (paper Fig. 11): " + where)},
   };
+  // Bode and Nyquist of each loop, the controllers overlaid (those whose measurement has dwells).
+  for (const auto kind : {LoopId::Kind::kRate, LoopId::Kind::kPosition}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const LoopId loop{kind, axis};
+      std::vector<LabelledLoop> loops;
+      for (const ControllerResults& r : results) {
+        const LoopMargins& m = kind == LoopId::Kind::kRate ? r.margins.rate[axis] : r.margins.position[axis];
+        if (!m.response.empty()) loops.push_back({FamilyTitle(r.controller.family), &m, Colour(r.controller.family)});
+      }
+      if (loops.empty()) continue;
+      const std::string title = LoopName(loop) + " loop at hover: " + where;
+      figures.push_back({"bode_" + LoopKey(loop) + suffix, BodeFigure(loops, "Bode, " + title)});
+      figures.push_back({"nyquist_" + LoopKey(loop) + suffix, NyquistFigure(loops, "Nyquist, " + title)});
+    }
+  }
+  return figures;
+}
+
+std::string CompareFrequencyResponseCsv(const std::vector<ControllerResults>& results) {
+  std::vector<ResponseRows> rows;
+  for (const ControllerResults& r : results) {
+    for (int axis = 0; axis < 3; ++axis) {
+      rows.push_back({r.controller.family, LoopKey({LoopId::Kind::kRate, axis}), &r.margins.rate[axis]});
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+      rows.push_back({r.controller.family, LoopKey({LoopId::Kind::kPosition, axis}), &r.margins.position[axis]});
+    }
+  }
+  return FrequencyResponseCsv("controller", rows);
 }
 
 }  // namespace quadtune

@@ -51,6 +51,23 @@ PlotCurve Level(const std::vector<LabelledLoop>& loops, double y, const std::str
   return Line(label, {lo, hi}, {y, y}, "#000000", true, 1.0);
 }
 
+// A marker at ω with its label on the side where it fits (left of the line in the right third of a log axis).
+PlotMarker Marker(double w, const std::pair<double, double>& range, std::string label, double height) {
+  const double at = std::log(w / range.first) / std::log(range.second / range.first);
+  return {.x = w, .label = std::move(label), .label_height = height, .label_left = at > 0.67};
+}
+
+// The phase of a loop for display: shifted by a whole number of turns so that it lies in (−360°, 0] at
+// the highest dwell, where loops of one kind agree (unwrapping from the lowest dwell, as the measurement
+// does, can leave two loops a turn apart when one starts just above −360° and the other just below 0°).
+std::vector<double> DisplayPhase(const LoopMargins& m) {
+  const double last = m.response.back().phase_deg;
+  const double shift = -360.0 * std::ceil(last / 360.0);
+  std::vector<double> phase;
+  for (const FrequencyPoint& p : m.response) phase.push_back(p.phase_deg + shift);
+  return phase;
+}
+
 // Stagger marker labels of several loops so that they do not overwrite each other.
 double LabelHeight(std::size_t index) { return 0.94 - 0.09 * static_cast<double>(index % 4); }
 
@@ -84,9 +101,10 @@ PlotFigure BodeFigure(const std::vector<LabelledLoop>& loops, const std::string&
   PlotPanel magnitude{.x_label = "", .y_label = "|L| open loop [dB]"};
   PlotPanel phase{.x_label = "", .y_label = "phase of L [deg]"};
   PlotPanel sensitivity{.x_label = "frequency omega [rad/s]", .y_label = "|S| solid, |T| dashed [dB]"};
+  const std::pair<double, double> range = Range(loops);
   for (PlotPanel* p : {&magnitude, &phase, &sensitivity}) {
     p->log_x = true;
-    p->x_range = Range(loops);
+    p->x_range = range;
   }
   magnitude.key_position = "top right";
   phase.key_position = "bottom left";
@@ -97,11 +115,11 @@ PlotFigure BodeFigure(const std::vector<LabelledLoop>& loops, const std::string&
   for (std::size_t i = 0; i < loops.size(); ++i) {
     const LabelledLoop& l = loops[i];
     const LoopMargins& m = *l.margins;
-    std::vector<double> w, mag, ph, s, t;
+    std::vector<double> w, mag, s, t;
+    const std::vector<double> ph = DisplayPhase(m);
     for (const FrequencyPoint& p : m.response) {
       w.push_back(p.frequency_rad_s);
       mag.push_back(p.magnitude_db);
-      ph.push_back(p.phase_deg);
       s.push_back(Db(p.sensitivity));
       t.push_back(Db(std::abs(p.open_loop / (1.0 + p.open_loop))));
     }
@@ -111,25 +129,24 @@ PlotFigure BodeFigure(const std::vector<LabelledLoop>& loops, const std::string&
     sensitivity.curves.push_back(Line(l.label.empty() ? "S" : l.label + " S", w, s, l.colour));
     sensitivity.curves.push_back(Line(l.label.empty() ? "T" : l.label + " T", w, t, l.colour, true, 1.2));
     if (m.gain_crossover_rad_s) {
-      magnitude.markers.push_back({.x = *m.gain_crossover_rad_s,
-                                   .label = MarkerLabel(l, loops.size(), Format("PM %.1f deg", m.phase_margin_deg)),
-                                   .label_height = LabelHeight(i)});
+      magnitude.markers.push_back(Marker(*m.gain_crossover_rad_s, range,
+                                         MarkerLabel(l, loops.size(), Format("PM %.1f deg", m.phase_margin_deg)),
+                                         LabelHeight(i)));
     }
     if (m.phase_crossover_rad_s) {
-      phase.markers.push_back({.x = *m.phase_crossover_rad_s,
-                               .label = MarkerLabel(l, loops.size(), Format("GM %.1f dB", m.gain_margin_db)),
-                               .label_height = LabelHeight(i)});
+      phase.markers.push_back(Marker(*m.phase_crossover_rad_s, range,
+                                     MarkerLabel(l, loops.size(), Format("GM %.1f dB", m.gain_margin_db)),
+                                     LabelHeight(i)));
     }
     if (m.lower_phase_crossover_rad_s) {
-      phase.markers.push_back(
-          {.x = *m.lower_phase_crossover_rad_s,
-           .label = MarkerLabel(l, loops.size(), Format("lower GM %.1f dB", m.lower_gain_margin_db)),
-           .label_height = LabelHeight(i) - 0.45});
+      phase.markers.push_back(Marker(*m.lower_phase_crossover_rad_s, range,
+                                     MarkerLabel(l, loops.size(), Format("lower GM %.1f dB", m.lower_gain_margin_db)),
+                                     LabelHeight(i) - 0.45));
     }
     if (m.peak_sensitivity > 0.0) {
-      sensitivity.markers.push_back({.x = m.peak_sensitivity_rad_s,
-                                     .label = MarkerLabel(l, loops.size(), Format("Ms %.2f", m.peak_sensitivity)),
-                                     .label_height = LabelHeight(i)});
+      sensitivity.markers.push_back(Marker(m.peak_sensitivity_rad_s, range,
+                                           MarkerLabel(l, loops.size(), Format("Ms %.2f", m.peak_sensitivity)),
+                                           LabelHeight(i)));
     }
   }
   f.panels = {std::move(magnitude), std::move(phase), std::move(sensitivity)};

@@ -279,7 +279,8 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
         << ", graph 1 nohead dt 3 lw 1.2 lc rgb '#555555' front\n";
       g << "set label " << tag << " " << GnuplotQuoted(m.label) << " at " << m.x
         << ", graph " << m.label_height
-        << " offset 0.5,0 left front noenhanced textcolor rgb '#333333'\n";
+        << (m.label_left ? " offset -0.5,0 right" : " offset 0.5,0 left")
+        << " front noenhanced textcolor rgb '#333333'\n";
       ++tag;
     }
     std::vector<std::string> terms;

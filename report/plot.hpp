@@ -70,6 +70,7 @@ struct PlotMarker {
   double x = 0.0;
   std::string label{};
   double label_height = 0.96;  ///< where the label sits, as a fraction of the panel height
+  bool label_left = false;     ///< the label ends at the line instead of starting there (near the right edge)
 };
 
 struct PlotPanel {

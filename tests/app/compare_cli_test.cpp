@@ -133,6 +133,19 @@ void CheckWritesPlotsAndCsvs(const QuickRun& q) {
         << table << ": " << csv.substr(0, 120);
   }
   EXPECT_TRUE(ReadFile(q.dir / "loop_margins.csv").starts_with("metric,axis,unit,dclipid_sim,cascade_sim,pid_sim,best\n"));
+  // The sweeps behind the margins table: every loop of every controller, and a Bode and Nyquist figure per loop
+  // with the three controllers in it.
+  const std::string response = ReadFile(q.dir / "frequency_response.csv");
+  EXPECT_TRUE(response.starts_with("controller,loop,frequency_rad_s,")) << response.substr(0, 80);
+  for (const char* row : {"\ndclipid,rate_roll,", "\ncascade,position_z,", "\npid,rate_yaw,"}) {
+    EXPECT_NE(response.find(row), std::string::npos) << row;
+  }
+  for (const char* loop : {"rate_roll", "rate_pitch", "rate_yaw", "position_x", "position_y", "position_z"}) {
+    const std::string bode = ReadFile(q.dir / ("bode_" + std::string(loop) + ".svg"));
+    for (const char* family : {"DCLIPID", "cascade", "PID"}) EXPECT_NE(bode.find(family), std::string::npos) << loop;
+    EXPECT_NE(bode.find("PM "), std::string::npos) << loop;
+    EXPECT_NE(ReadFile(q.dir / ("nyquist_" + std::string(loop) + ".svg")).find("1/Ms"), std::string::npos) << loop;
+  }
   for (const char* name : {"claims.csv", "wind_calibration.csv", "report.txt", "compare.json"}) {
     EXPECT_GT(ReadFile(q.dir / name).size(), 50u) << name;
   }
