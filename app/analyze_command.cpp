@@ -22,6 +22,7 @@
 #include "io/output_file.hpp"
 #include "report/compare_report.hpp"
 #include "report/frequency_plots.hpp"
+#include "report/html_pages.hpp"
 
 namespace po = boost::program_options;
 
@@ -172,6 +173,38 @@ std::string SummaryJson(const AnalyzeInputs& in, const std::vector<LoopMargins>&
   return out.str() + "\n";
 }
 
+std::string AnalyzeHtml(const AnalyzeInputs& in, const std::string& command_line, const std::vector<LoopMargins>& margins,
+                        const std::vector<LoopId>& loops, const std::vector<HtmlFigure>& figures) {
+  HtmlPage page{.title = "quadtune analyze: " + in.family + " loops of " + in.gains_file, .command_line = command_line};
+  page.summary = {{"gains", in.gains_file + " (" + in.family + ")"},
+                  {"airframe", in.airframe_file},
+                  {"sweep", std::string(in.quick ? "coarse" : "full") + " sine dwells, physics at " +
+                                ShortestText(in.physics_rate_hz) + " Hz"},
+                  {"time", Format("%.1f s", in.wall_time_s)}};
+  page.notes = {"Each loop is broken at the plant input and measured by sine dwells at hover: L(jw) = -U_c/U from "
+                "the first harmonics. GM at the phase crossover, PM at the gain crossover, Ms = max |1/(1 + L)|. A "
+                "margin 'inf' means no crossover in the swept range."};
+  HtmlTable table{.caption = "loop margins (margins.csv)",
+                  .header = {"loop", "GM [dB]", "at [rad/s]", "lower GM [dB]", "PM [deg]", "at [rad/s]",
+                             "delay margin [ms]", "Ms", "at [rad/s]", "dwells", "notes"},
+                  .rows = {},
+                  .numeric = {false, true, true, true, true, true, true, true, true, true, false}};
+  auto at = [](const std::optional<double>& w) { return w ? Format("%.3g", *w) : std::string("-"); };
+  for (std::size_t i = 0; i < margins.size(); ++i) {
+    const LoopMargins& m = margins[i];
+    std::string notes = m.valid ? "" : "not measured: " + m.note;
+    for (const std::string& w : m.warnings) notes += (notes.empty() ? "" : "; ") + w;
+    table.rows.push_back({LoopName(loops[i]), Format("%.1f", m.gain_margin_db), at(m.phase_crossover_rad_s),
+                          Format("%.1f", m.lower_gain_margin_db), Format("%.1f", m.phase_margin_deg),
+                          at(m.gain_crossover_rad_s), Format("%.1f", 1e3 * m.delay_margin_s),
+                          Format("%.3f", m.peak_sensitivity), Format("%.3g", m.peak_sensitivity_rad_s),
+                          std::to_string(m.response.size()), notes});
+  }
+  page.tables.push_back(std::move(table));
+  page.figures = figures;
+  return PageHtml(page);
+}
+
 }  // namespace
 
 std::string AnalyzeHelp() {
@@ -197,6 +230,7 @@ std::string AnalyzeHelp() {
        "  bode_<loop>.svg      |L| and phase with PM and GM marked, |S| and |T| with the Ms peak\n"
        "  nyquist_<loop>.svg   L near -1 with the unit circle and the 1/Ms circle about -1\n"
        "  summary.json         all of it as one JSON object (also --json on stdout)\n"
+       "  report.html          one self-contained page: the margins table and every figure (no script, no network)\n"
        "The figures need gnuplot; without it the CSV and JSON are still written and a warning says so.\n\n"
        "Exit codes: 0 ok (also when a loop is unstable: its row says so); 1 bad input; 2 usage.\n\n"
        "Examples:\n"
@@ -303,6 +337,7 @@ int RunAnalyze(const std::vector<std::string>& args, std::ostream& out, std::ost
     add("frequency_response.csv", FrequencyResponseCsv("controller", rows));
     add("summary.json", json);
     std::vector<std::string> written = {"margins.csv", "frequency_response.csv", "summary.json"};
+    std::vector<HtmlFigure> figures;
     try {
       bool drawn = false;
       for (std::size_t i = 0; i < loops.size(); ++i) {
@@ -314,6 +349,8 @@ int RunAnalyze(const std::vector<std::string>& args, std::ostream& out, std::ost
         PlotPanels(BodeFigure(one, "Bode: " + title), *bode);
         auto nyquist = std::make_unique<OutputFile>(*out_dir / ("nyquist_" + key + ".svg"), true);
         PlotPanels(NyquistFigure(one, "Nyquist: " + title), *nyquist);
+        figures.push_back({"Bode: " + title, DrawnText(*bode)});
+        figures.push_back({"Nyquist: " + title, DrawnText(*nyquist)});
         files.push_back(std::move(bode));
         files.push_back(std::move(nyquist));
         drawn = true;
@@ -324,7 +361,10 @@ int RunAnalyze(const std::vector<std::string>& args, std::ostream& out, std::ost
       }
     } catch (const InputError& e) {
       err << "warning: no figures: " << e.what() << "\n";
+      figures.clear();
     }
+    add("report.html", AnalyzeHtml(in, TypedCommand("analyze", args), margins, loops, figures));
+    written.push_back("report.html");
     for (auto& f : files) f->Commit();
     text << "outputs:  " << out_dir->string() << "/";
     for (std::size_t i = 0; i < written.size(); ++i) text << (i ? ", " : " ") << written[i];

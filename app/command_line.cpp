@@ -5,6 +5,7 @@
 #include <boost/any.hpp>
 
 #include "io/input_error.hpp"
+#include "io/manifest.hpp"
 #include "io/number_text.hpp"
 
 namespace quadtune::app {
@@ -45,6 +46,12 @@ std::optional<po::variables_map> ParseCommandLine(const std::vector<std::string>
     if (text && text->empty()) throw UsageError("--" + name + ": expected a value, found an empty one ('')");
   }
   return vm;
+}
+
+std::string TypedCommand(const std::string& command, const std::vector<std::string>& args) {
+  std::string line = "quadtune " + command;
+  for (const std::string& a : args) line += " " + ShellQuoted(a);
+  return line;
 }
 
 }  // namespace quadtune::app

@@ -18,4 +18,8 @@ std::optional<boost::program_options::variables_map> ParseCommandLine(
     const std::vector<std::string>& args, const boost::program_options::options_description& options,
     const std::string& help, std::ostream& out);
 
+/// The command as typed, for reports and manifests: "quadtune <command> <args…>", each argument quoted for a
+/// POSIX shell when it needs it.
+std::string TypedCommand(const std::string& command, const std::vector<std::string>& args);
+
 }  // namespace quadtune::app

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "app/command_line.hpp"
+#include "report/html_pages.hpp"
 #include "app/cli.hpp"
 #include "study/claims.hpp"
 #include "study/experiments.hpp"
@@ -264,6 +265,7 @@ std::string CompareHelp() {
        "Written into DIR (all files appear together at the end):\n"
        "  fig8_step.csv fig8_sine.csv table4_wind_hover.csv fig11_waypoint.csv loop_margins.csv  the tables\n"
        "  claims.csv wind_calibration.csv report.txt compare.json\n"
+       "  report.html  one self-contained page: every table, the claims, every figure, the text report\n"
        "  frequency_response.csv  every dwell of every loop margin sweep: L, S, T and the fit (quadtune analyze)\n"
        "  step_responses sine_tracking wind_hover_error waypoint_distance (.png and .svg; needs gnuplot)\n"
        "  bode_<loop> nyquist_<loop>  per loop (rate_roll ... position_z), the controllers overlaid (.png, .svg)\n"
@@ -429,6 +431,7 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
     }
   }
   std::string plot_warning;
+  std::vector<HtmlFigure> html_figures;
   {
     std::vector<NamedFigure> figures = CompareFigures(bundled, airframe.name, s.tune ? "bundled gains" : "starting gains", "");
     if (s.tune) {
@@ -442,16 +445,19 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
           plots.push_back({std::make_unique<OutputFile>(s.out_dir / name, true), name});
           PlotPanels(f.figure, *plots.back().file);
         }
+        html_figures.push_back({f.figure.title, DrawnText(*plots.back().file)});
       }
       for (PendingFile& p : plots) files.push_back(std::move(p));
     } catch (const InputError& e) {
       plot_warning = e.what();
+      html_figures.clear();
     }
   }
   std::vector<std::string> names;
   for (const PendingFile& f : files) names.push_back(f.name);
   names.push_back("report.txt");
   names.push_back("compare.json");
+  names.push_back("report.html");
 
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   {
@@ -519,6 +525,10 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
   }
   add_text("report.txt", text.all());
   add_text("compare.json", json_text.str());
+  std::vector<std::pair<std::string, const std::vector<Claim>*>> claim_lists = {
+      {s.tune ? "against the bundled gains" : "against this simulation", &claims}};
+  if (s.tune) claim_lists.push_back({"against the tuned gains (same budget, cost and seed for all)", &tuned_claims});
+  add_text("report.html", CompareHtml(TypedCommand("compare", args), tables, claim_lists, html_figures, text.all()));
   for (PendingFile& f : files) f.file->Commit();
   if (!plot_warning.empty()) err << "warning: plots not drawn: " << plot_warning << "\n";
   if (s.json) out << json_text.str();

@@ -20,6 +20,7 @@
 #include "io/motor_log.hpp"
 #include "io/number_text.hpp"
 #include "io/output_file.hpp"
+#include "report/html_pages.hpp"
 #include "report/plot.hpp"
 #include "optimize/motor_identification.hpp"
 
@@ -70,7 +71,8 @@ po::options_description Options() {
        "huber | cauchy | none: per-sample robust loss at 3 noise sigma (for glitches).")
       ("out", po::value<std::string>()->value_name("DIR"),
        "write into DIR: motor.yaml (the airframe motor section with 95 % intervals), report.txt, fit.csv "
-       "(measured and fitted speed per step) and step_NN.png (one plot per step, needs gnuplot).")
+       "(measured and fitted speed per step), step_NN.png (one plot per step, needs gnuplot) and report.html (all of it "
+       "on one self-contained page).")
       ("no-plots", po::bool_switch(), "with --out: skip the PNG plots.")
       ("json", po::bool_switch(), "print ONE JSON object with every figure on stdout; the table goes to stderr.")
       ("force", po::bool_switch(), "overwrite existing files in --out (never done without it).")
@@ -220,8 +222,10 @@ void Plot(const MotorIdentificationSummary& s, std::vector<std::unique_ptr<Outpu
     if (!d) throw InputError(data.path().string() + ": expected a writable temporary file, found a write error");
   }
   std::ostringstream g;
-  g << "set terminal pngcairo size 1000,650 enhanced font 'Sans,10'\n"
-       "set grid\nset key bottom right box opaque\nset xlabel 'time from the step [s]'\n"
+  const bool svg = !plots.empty() && plots.front()->path().extension() == ".svg";
+  g << (svg ? "set terminal svg size 1000,650 dynamic enhanced font 'Sans,11' background rgb 'white'\n"
+            : "set terminal pngcairo size 1000,650 enhanced font 'Sans,10'\n")
+    << "set grid\nset key bottom right box opaque\nset xlabel 'time from the step [s]'\n"
        "set ylabel 'rotor speed [rad/s]'\nset y2label 'throttle'\nset ytics nomirror\nset y2tics\n";
   for (std::size_t i = 0; i < s.steps.size(); ++i) {
     const StepResult& r = s.steps[i];
@@ -517,13 +521,14 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
 
   // Outputs are reserved before any work (an existing file without --force fails now).
   std::optional<std::filesystem::path> folder;
-  std::unique_ptr<OutputFile> yaml, report, csv;
+  std::unique_ptr<OutputFile> yaml, report, csv, html;
   if (vm.count("out")) {
     folder = vm["out"].as<std::string>();
     RequireOutputFolder(*folder);
     yaml = std::make_unique<OutputFile>(*folder / "motor.yaml", force);
     report = std::make_unique<OutputFile>(*folder / "report.txt", force);
     csv = std::make_unique<OutputFile>(*folder / "fit.csv", force);
+    html = std::make_unique<OutputFile>(*folder / "report.html", force);
   }
 
   const std::filesystem::path log_path = vm["log"].as<std::string>();
@@ -580,11 +585,37 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
 
   std::vector<std::string> written;
   if (folder) {
-    yaml->stream() << Yaml(summary, log);
+    const std::string yaml_text = Yaml(summary, log);
+    yaml->stream() << yaml_text;
     report->stream() << "quadtune identify " << log_path.string() << "\n" << table;
     csv->stream() << FitCsv(summary);
-    if (!plots.empty()) Plot(summary, plots);
-    for (OutputFile* f : {yaml.get(), report.get(), csv.get()}) {
+    std::vector<HtmlFigure> figures;
+    if (!plots.empty()) {
+      Plot(summary, plots);
+      // The same plots as SVG for report.html, drawn into scratch files that go with `svgs`.
+      const TempFile scratch("quadtune-identify-svg");
+      std::vector<std::unique_ptr<OutputFile>> svgs;
+      for (std::size_t i = 0; i < plots.size(); ++i) {
+        svgs.push_back(std::make_unique<OutputFile>(scratch.path().string() + Format("_%02zu.svg", i + 1), true));
+      }
+      Plot(summary, svgs);
+      for (std::size_t i = 0; i < svgs.size(); ++i) {
+        figures.push_back({Format("step %zu: ", i + 1) + plots[i]->path().filename().string(), DrawnText(*svgs[i])});
+      }
+    }
+    HtmlPage page{.title = "quadtune identify: motor and ESC lag of " + log_path.filename().string(),
+                  .command_line = TypedCommand("identify", args)};
+    page.summary = {{"log", log_path.string()},
+                    {"format", log.format + ", " + std::to_string(log.rows) + " rows, " +
+                                   std::to_string(log.channels.size()) + " motors"},
+                    {"steps", std::to_string(summary.steps.size()) + " found"},
+                    {"time constant", Format("%.2f ms", 1e3 * model.time_constant_s)},
+                    {"delay", Format("%.2f ms", 1e3 * model.delay_s)}};
+    page.notes = log.notes;
+    page.texts = {{"the fit (report.txt)", table}, {"motor.yaml", yaml_text}};
+    page.figures = std::move(figures);
+    html->stream() << PageHtml(page);
+    for (OutputFile* f : {yaml.get(), report.get(), csv.get(), html.get()}) {
       f->Commit();
       written.push_back(f->path().string());
     }
@@ -592,7 +623,7 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
       p->Commit();
       written.push_back(p->path().string());
     }
-    err << "identify: wrote " << (*folder / "motor.yaml").string() << ", report.txt, fit.csv";
+    err << "identify: wrote " << (*folder / "motor.yaml").string() << ", report.txt, fit.csv, report.html";
     if (!plots.empty()) err << " and " << plots.size() << " plots step_01.png.." << Format("step_%02zu.png", plots.size());
     err << "\n";
   }

@@ -24,6 +24,7 @@
 #include "optimize/motor_identification.hpp"
 #include "optimize/motor_residuals.hpp"
 #include "optimize/vehicle_airframe.hpp"
+#include "report/html_pages.hpp"
 #include "report/plot.hpp"
 
 namespace po = boost::program_options;
@@ -68,7 +69,7 @@ po::options_description VehicleOptions() {
        "fit c_T/m per rotor (default: one for all rotors, which a throw determines to a few per cent).")
       ("name", po::value<std::string>()->value_name("NAME")->default_value("identified"), "the airframe's name.")
       ("out", po::value<std::string>()->value_name("DIR"),
-       "write into DIR: airframe.yaml, report.txt, replay.csv and the plots replay_fit.png (and replay_check.png "
+       "write into DIR: airframe.yaml, report.txt, replay.csv, report.html (all of it on one page) and the plots replay_fit.png (and replay_check.png "
        "with --check) and pulse_NN.png (the body rates logged and replayed around each motor pulse of the motor fit).")
       ("no-plots", po::bool_switch(), "with --out: skip the PNG plots.")
       ("json", po::bool_switch(), "print ONE JSON object with every figure on stdout; the text goes to stderr.")
@@ -392,11 +393,12 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
 
   // Outputs are reserved before any work (an existing file without --force fails now).
   std::optional<std::filesystem::path> folder;
-  std::unique_ptr<OutputFile> yaml, report, csv, plot_fit, plot_check;
+  std::unique_ptr<OutputFile> yaml, report, csv, html, plot_fit, plot_check;
   if (vm.count("out")) {
     folder = vm["out"].as<std::string>();
     RequireOutputFolder(*folder);
     yaml = std::make_unique<OutputFile>(*folder / "airframe.yaml", force);
+    html = std::make_unique<OutputFile>(*folder / "report.html", force);
     report = std::make_unique<OutputFile>(*folder / "report.txt", force);
     csv = std::make_unique<OutputFile>(*folder / "replay.csv", force);
     if (!vm["no-plots"].as<bool>()) {
@@ -510,13 +512,36 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
   }
   std::vector<std::string> written;
   if (folder) {
-    yaml->stream() << AirframeYaml(file);
+    const std::string airframe_yaml = AirframeYaml(file);
+    yaml->stream() << airframe_yaml;
     report->stream() << "quadtune identify --vehicle " << log_path.string() << "\n" << report_text;
     csv->stream() << ReplayCsv(replays);
-    if (plot_fit) PlotReplay(replays[0], *plot_fit);
-    if (plot_check) PlotReplay(replays[own_replays], *plot_check);
-    for (std::size_t i = 0; i < pulses.size(); ++i) PlotPulse(*pulses[i], replays[0].summary, read.log, *pulse_plots[i]);
-    std::vector<OutputFile*> files = {yaml.get(), report.get(), csv.get(), plot_fit.get(), plot_check.get()};
+    HtmlPage page{.title = "quadtune identify --vehicle: " + log_path.filename().string(),
+                  .command_line = TypedCommand("identify", args)};
+    page.summary = {{"log", log_path.string()},
+                    {"read as", read.source},
+                    {"window", Format("%.3f .. %.3f s", summary.window_start_s, summary.window_end_s)},
+                    {"airframe written", (*folder / "airframe.yaml").string()}};
+    page.notes = read.notes;
+    page.texts = {{"the identification (report.txt)", report_text}, {"airframe.yaml", airframe_yaml}};
+    // Each figure also as SVG for report.html (the folder keeps the PNG).
+    if (plot_fit) {
+      PlotReplay(replays[0], *plot_fit);
+      page.figures.push_back({"replay on the fitted log", SvgOf([&](OutputFile& f) { PlotReplay(replays[0], f); })});
+    }
+    if (plot_check) {
+      PlotReplay(replays[own_replays], *plot_check);
+      page.figures.push_back(
+          {"replay on the --check log", SvgOf([&](OutputFile& f) { PlotReplay(replays[own_replays], f); })});
+    }
+    for (std::size_t i = 0; i < pulses.size(); ++i) {
+      PlotPulse(*pulses[i], replays[0].summary, read.log, *pulse_plots[i]);
+      page.figures.push_back({pulse_plots[i]->path().filename().string(), SvgOf([&](OutputFile& f) {
+                                PlotPulse(*pulses[i], replays[0].summary, read.log, f);
+                              })});
+    }
+    html->stream() << PageHtml(page);
+    std::vector<OutputFile*> files = {yaml.get(), report.get(), csv.get(), html.get(), plot_fit.get(), plot_check.get()};
     for (const auto& p : pulse_plots) files.push_back(p.get());
     for (OutputFile* f : files) {
       if (f == nullptr) continue;

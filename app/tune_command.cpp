@@ -25,6 +25,7 @@
 #include "io/number_text.hpp"
 #include "io/output_file.hpp"
 #include "report/frequency_plots.hpp"
+#include "report/html_pages.hpp"
 #include "report/plot.hpp"
 #include "io/problem_file.hpp"
 #include "io/sha256.hpp"
@@ -312,12 +313,6 @@ std::string StageText(const TunerOptions& o) {
   return text;
 }
 
-std::string Joined(const std::vector<std::string>& args) {
-  std::string line = "quadtune tune";
-  for (const std::string& a : args) line += " " + ShellQuoted(a);
-  return line;
-}
-
 std::string RepeatCommand(const po::variables_map& vm, const std::filesystem::path& problem,
                           const std::filesystem::path& out_dir) {
   std::string line = "quadtune tune --problem " + ShellQuoted(std::filesystem::absolute(problem).lexically_normal().string());
@@ -534,7 +529,7 @@ Manifest MakeManifest(const std::vector<std::string>& args, const po::variables_
                       std::vector<ManifestFile> inputs, const SearchOutcome& search) {
   const TunerSummary& summary = search.summary;
   Manifest manifest;
-  manifest.command_line = Joined(args);
+  manifest.command_line = TypedCommand("tune", args);
   manifest.repeat = RepeatCommand(vm, run.file.path, run.out_dir);
   manifest.inputs = std::move(inputs);
   manifest.options = run.options;
@@ -596,12 +591,14 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
     files.back()->stream() << FrequencyResponseCsv("gains", rows);
     report.outputs.push_back(name);
   }
+  std::vector<HtmlFigure> figures;
   for (const auto& [scenario, runs] : result.plots) {
     const std::string name = scenario + ".png";
     auto plot = std::make_unique<OutputFile>(out_dir / name, true);
+    const std::string title = problem.airframe.name + ", " + report.family + ", " + scenario + ": tuned vs initial gains";
     try {
-      PlotRuns(runs, problem.airframe.name + ", " + report.family + ", " + scenario + ": tuned vs initial gains",
-               *plot);
+      PlotRuns(runs, title, *plot);
+      figures.push_back({title, SvgOf([&](OutputFile& svg) { PlotRuns(runs, title, svg); })});
     } catch (const InputError& e) {
       written.plot_warning = e.what();
       break;
@@ -622,7 +619,9 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
         const std::string name = (bode ? "bode_" : "nyquist_") + LoopKey(r.loop) + ".svg";
         auto plot = std::make_unique<OutputFile>(out_dir / name, true);
         try {
-          PlotPanels(bode ? BodeFigure(loops, "Bode: " + title) : NyquistFigure(loops, "Nyquist: " + title), *plot);
+          const std::string caption = (bode ? "Bode: " : "Nyquist: ") + title;
+          PlotPanels(bode ? BodeFigure(loops, caption) : NyquistFigure(loops, caption), *plot);
+          figures.push_back({caption, DrawnText(*plot)});
         } catch (const InputError& e) {
           written.plot_warning = e.what();
           break;
@@ -635,6 +634,7 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
   }
   report.outputs.push_back("summary.json");
   report.outputs.push_back("manifest.yaml");
+  report.outputs.push_back("report.html");
   report.outputs.push_back("checkpoint.csv");
   std::ostringstream summary_json;
   WriteSummaryJson(summary_json, report, search.summary);
@@ -646,8 +646,11 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
   manifest.outputs = {{"gains.yaml", "gains.yaml", Sha256Hex(gains_text)},
                       {"before_after.csv", "before_after.csv", Sha256Hex(csv_text)},
                       {"summary.json", "summary.json", Sha256Hex(written.summary_json)}};
+  const std::string manifest_text = ManifestYaml(manifest) + MarginManifest(report.check.margins);
   files.push_back(std::make_unique<OutputFile>(out_dir / "manifest.yaml", true));
-  files.back()->stream() << ManifestYaml(manifest) << MarginManifest(report.check.margins);
+  files.back()->stream() << manifest_text;
+  files.push_back(std::make_unique<OutputFile>(out_dir / "report.html", true));
+  files.back()->stream() << TuneHtml(report, search.summary, manifest.command_line, figures, gains_text, manifest_text);
   for (const auto& f : files) f->Commit();
   return written;
 }
@@ -733,6 +736,8 @@ std::string TuneHelp() {
        "  bode_<loop>.svg, nyquist_<loop>.svg  initial vs tuned per loop (rate_roll ... position_z): PM, GM, Ms\n"
        "                    marked; the full sweep for loops with margin limits, else the coarse one\n"
        "  manifest.yaml     inputs with SHA-256, program version, compiler, options used, command line\n"
+       "  report.html       one self-contained page of all of it: summary, tables, every figure, gains.yaml and\n"
+       "                    manifest.yaml (inline SVG; no script, no network access)\n"
        "  checkpoint.csv    every evaluation, appended as it happens (what --resume replays)\n\n"
        "Progress (stage, evaluations, best cost, elapsed and remaining time) is shown on stderr when it is a\n"
        "terminal. Ctrl-C (SIGINT) or SIGTERM ends the search: the best result so far is written (exit 130, or 143\n"

@@ -2,6 +2,6 @@
 # simulate, tune and compare. Depends on study/, io/ and below.
 add_library(quadtune_report STATIC simulate_report.cpp plot.cpp tune_report.cpp compare_tables.cpp compare_plots.cpp
                                    compare_report.cpp
-                                   frequency_plots.cpp)
+                                   frequency_plots.cpp html_report.cpp html_pages.cpp)
 target_link_libraries(quadtune_report PUBLIC quadtune_study quadtune_io)
 quadtune_text_warnings(quadtune_report)

@@ -126,6 +126,21 @@ TempFile::~TempFile() {
   std::filesystem::remove(path_, ec);
 }
 
+std::string SvgOf(const std::function<void(OutputFile&)>& draw) {
+  const TempFile scratch("quadtune-figure");
+  OutputFile figure(scratch.path().string() + ".svg", true);  // never committed: removed with `figure`
+  draw(figure);
+  return DrawnText(figure);
+}
+
+std::string DrawnText(const OutputFile& output) {
+  std::ifstream in(output.temp_path(), std::ios::binary);
+  if (!in.is_open()) throw InputError(output.temp_path().string() + ": expected a drawn figure, found none");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 void RunGnuplot(const std::string& script_text, const std::vector<const OutputFile*>& outputs,
                 const std::string& needed_for) {
   TempFile script("quadtune-plot-script"), log("quadtune-plot-log");

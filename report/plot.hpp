@@ -6,6 +6,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -38,6 +39,14 @@ class TempFile {
 /// "--plot"), fails (its first error line quoted) or leaves an output empty.
 void RunGnuplot(const std::string& script_text, const std::vector<const OutputFile*>& outputs,
                 const std::string& needed_for);
+
+/// What `draw` writes into an .svg file, drawn into a scratch file that is removed again (the SVG text of a
+/// figure for report.html, when the folder keeps it as PNG or not at all). Same errors as `draw`.
+std::string SvgOf(const std::function<void(OutputFile&)>& draw);
+
+/// The text a plot has written into `output`'s temporary file before Commit() (to inline a figure the
+/// folder also keeps as .svg without drawing it twice).
+std::string DrawnText(const OutputFile& output);
 
 /// Throws UsageError unless `path` ends in .png or .svg.
 void CheckPlotPath(const std::filesystem::path& path);
