@@ -5,7 +5,7 @@
 add_subdirectory(logs)
 
 add_library(quadtune_io STATIC
-  input_error.cpp line_reader.cpp number_text.cpp yaml_reader.cpp yaml_writing.cpp output_file.cpp json_writer.cpp config_paths.cpp
+  input_error.cpp line_reader.cpp number_text.cpp utf8.cpp yaml_reader.cpp yaml_writing.cpp output_file.cpp json_writer.cpp config_paths.cpp
   sha256.cpp airframe_file.cpp gains_file.cpp problem_file.cpp trajectory_csv.cpp motor_log.cpp checkpoint.cpp
   manifest.cpp log_airframe.cpp log_series.cpp log_motors.cpp log_vehicle.cpp)
 target_include_directories(quadtune_io PUBLIC ${PROJECT_SOURCE_DIR})

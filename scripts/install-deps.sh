@@ -16,6 +16,12 @@ packages=(
   clang                    # the fuzz stage of .ci/run: clang 14 builds tests/fuzz as libFuzzer binaries
   libclang-rt-14-dev       # libFuzzer itself (libclang_rt.fuzzer*.a) and the ASan/UBSan runtimes for clang 14
   nlohmann-json3-dev       # tests only: a real JSON parser checks every JSON document quadtune writes
+  chromium                 # tests only: headless check of report.html (tests/report/browser.hpp)
+  libpng-dev               # tests only: reads chromium's screenshot of report.html
+  # chromium only recommends a font (fonts-liberation, not installed with --no-install-recommends); one comes
+  # anyway as fontconfig-config's first alternative, named here so that the screenshots show text. Without any
+  # font chromium still loads the page, but draws no text at all.
+  fonts-dejavu-core
 )
 
 missing=()

@@ -26,6 +26,14 @@ target_include_directories(quadtune_tests PRIVATE "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(quadtune_tests PRIVATE QUADTUNE_SHARED_DIR="${QUADTUNE_SHARED_DIR}"
                                                   QUADTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 quadtune_text_warnings(quadtune_tests)
+# libpng reads the screenshot of the browser tests (tests/report/browser.hpp); without it they skip.
+find_package(PNG QUIET)
+if(PNG_FOUND)
+  target_link_libraries(quadtune_tests PRIVATE PNG::PNG)
+  target_compile_definitions(quadtune_tests PRIVATE QUADTUNE_HAVE_PNG=1)
+else()
+  target_compile_definitions(quadtune_tests PRIVATE QUADTUNE_HAVE_PNG=0)
+endif()
 
 gtest_discover_tests(quadtune_tests DISCOVERY_TIMEOUT 60)
 
