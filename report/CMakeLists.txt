@@ -1,5 +1,5 @@
-# report/: what the commands show — tables, CSV and JSON of figures, and plots through gnuplot — for
-# simulate, tune and compare. Depends on study/, io/ and below.
+# report/: what the commands show — tables, CSV and JSON of figures, plots through gnuplot, and the
+# self-contained report.html — for the commands. Depends on study/, io/ and below.
 add_library(quadtune_report STATIC simulate_report.cpp plot.cpp tune_report.cpp compare_tables.cpp compare_plots.cpp
                                    compare_report.cpp
                                    frequency_plots.cpp html_report.cpp html_pages.cpp)
