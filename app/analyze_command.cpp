@@ -175,7 +175,13 @@ std::string SummaryJson(const AnalyzeInputs& in, const std::vector<LoopMargins>&
 
 std::string AnalyzeHtml(const AnalyzeInputs& in, const std::string& command_line, const std::vector<LoopMargins>& margins,
                         const std::vector<LoopId>& loops, const std::vector<HtmlFigure>& figures) {
-  HtmlPage page{.title = "quadtune analyze: " + in.family + " loops of " + in.gains_file, .command_line = command_line};
+  HtmlPage page{.title = "quadtune analyze: " + in.family + " loops of " + in.gains_file,
+                .command_line = command_line,
+                .summary = {},
+                .notes = {},
+                .tables = {},
+                .figures = {},
+                .texts = {}};
   page.summary = {{"gains", in.gains_file + " (" + in.family + ")"},
                   {"airframe", in.airframe_file},
                   {"sweep", std::string(in.quick ? "coarse" : "full") + " sine dwells, physics at " +

@@ -604,7 +604,12 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
       }
     }
     HtmlPage page{.title = "quadtune identify: motor and ESC lag of " + log_path.filename().string(),
-                  .command_line = TypedCommand("identify", args)};
+                  .command_line = TypedCommand("identify", args),
+                  .summary = {},
+                  .notes = {},
+                  .tables = {},
+                  .figures = {},
+                  .texts = {}};
     page.summary = {{"log", log_path.string()},
                     {"format", log.format + ", " + std::to_string(log.rows) + " rows, " +
                                    std::to_string(log.channels.size()) + " motors"},

@@ -517,7 +517,12 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
     report->stream() << "quadtune identify --vehicle " << log_path.string() << "\n" << report_text;
     csv->stream() << ReplayCsv(replays);
     HtmlPage page{.title = "quadtune identify --vehicle: " + log_path.filename().string(),
-                  .command_line = TypedCommand("identify", args)};
+                  .command_line = TypedCommand("identify", args),
+                  .summary = {},
+                  .notes = {},
+                  .tables = {},
+                  .figures = {},
+                  .texts = {}};
     page.summary = {{"log", log_path.string()},
                     {"read as", read.source},
                     {"window", Format("%.3f .. %.3f s", summary.window_start_s, summary.window_end_s)},
