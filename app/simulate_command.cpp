@@ -15,11 +15,13 @@
 #include "io/input_error.hpp"
 #include "io/output_file.hpp"
 #include "report/plot.hpp"
+#include "report/step_plots.hpp"
 #include "report/simulate_report.hpp"
 #include "io/trajectory_csv.hpp"
 #include "core/replay.hpp"
 #include "cost/run.hpp"
 #include "cost/scenario.hpp"
+#include "cost/step_response.hpp"
 
 namespace po = boost::program_options;
 
@@ -62,7 +64,10 @@ po::options_description Options() {
        "(x_sp_m..r_sp_rad_s; empty cells where the run has none: replays, pid's velocity and rate), "
        "commands cmd1..4 and rotor speeds w1..4 [rad/s].")
       ("plot", po::value<std::string>()->value_name("fig.png|fig.svg"),
-       "draw x, y, z position and setpoint against time, PNG or SVG by the extension (needs gnuplot).")
+       "draw x, y, z position and setpoint against time, PNG or SVG by the extension (needs gnuplot); for a "
+       "closed-loop run also <stem>_rate.<ext> and <stem>_attitude.<ext> beside it: the roll, pitch and yaw rate "
+       "steps (1 rad/s from hover) and attitude steps (10 deg), setpoint dashed, rise, peak and settling marked, "
+       "with the motor commands as a fraction of the maximum speed (pid: no rate figure, it has no rate loop).")
       ("json", po::bool_switch(), "print ONE JSON object with all figures on stdout (NaN as null); the human "
                                   "table then goes to stderr.")
       ("force", po::bool_switch(), "overwrite existing --out and --plot files (never done without it).")
@@ -82,17 +87,41 @@ std::string Extension(const std::string& path) {
 struct Outputs {
   std::optional<OutputFile> csv;
   std::optional<OutputFile> plot;
+  std::optional<OutputFile> rate_plot, attitude_plot;  // closed loop: the inner-loop step figures
 };
 
-void PrepareOutputs(const po::variables_map& vm, Outputs& o) {
+// fig.png → fig_rate.png, fig_attitude.png beside it.
+std::filesystem::path SiblingPlot(const std::filesystem::path& plot, const char* suffix) {
+  return plot.parent_path() / (plot.stem().string() + suffix + plot.extension().string());
+}
+
+// `inner_steps`: a closed-loop run, whose --plot also writes the inner-loop step figures.
+void PrepareOutputs(const po::variables_map& vm, Outputs& o, bool inner_steps = false) {
   const bool force = vm["force"].as<bool>();
   if (vm.count("plot")) CheckPlotPath(vm["plot"].as<std::string>());
   if (vm.count("out") && vm.count("plot") &&
       std::filesystem::absolute(vm["out"].as<std::string>()) == std::filesystem::absolute(vm["plot"].as<std::string>())) {
     throw UsageError("--out and --plot: expected two different files, found the same path twice");
   }
+  if (vm.count("out") && vm.count("plot") && inner_steps) {
+    const auto out = std::filesystem::absolute(vm["out"].as<std::string>());
+    const std::filesystem::path plot = vm["plot"].as<std::string>();
+    for (const char* suffix : {"_rate", "_attitude"}) {
+      if (out == std::filesystem::absolute(SiblingPlot(plot, suffix))) {
+        throw UsageError("--out and --plot: expected --out apart from the step figure " +
+                         SiblingPlot(plot, suffix).string() + " that --plot writes, found the same path");
+      }
+    }
+  }
   if (vm.count("out")) o.csv.emplace(vm["out"].as<std::string>(), force);
-  if (vm.count("plot")) o.plot.emplace(vm["plot"].as<std::string>(), force);
+  if (vm.count("plot")) {
+    const std::filesystem::path plot = vm["plot"].as<std::string>();
+    o.plot.emplace(plot, force);
+    if (inner_steps) {
+      o.rate_plot.emplace(SiblingPlot(plot, "_rate"), force);
+      o.attitude_plot.emplace(SiblingPlot(plot, "_attitude"), force);
+    }
+  }
 }
 
 // Streams every sample to the CSV writer and keeps what the plot needs.
@@ -124,9 +153,19 @@ class Recorder {
 };
 
 // Every output is complete before any of them appears: a failing plot leaves no CSV behind either.
-void Finish(Outputs& outputs, const Recorder& recorder, const std::string& title, RunInfo& info) {
+void Finish(Outputs& outputs, const Recorder& recorder, const std::string& title, RunInfo& info,
+            const InnerLoopStepSet* steps = nullptr) {
   info.rows = recorder.rows();
   if (outputs.plot) PlotTrajectory(recorder.series(), title, *outputs.plot);
+  const std::string vehicle = info.airframe_name + ", " + info.family;
+  if (steps && outputs.rate_plot && steps->rate) {
+    PlotInnerLoopSteps({{.label = info.family, .axes = *steps->rate}},
+                       vehicle + ": rate steps of 1 rad/s from hover (acro-like)", *outputs.rate_plot);
+  }
+  if (steps && outputs.attitude_plot) {
+    PlotInnerLoopSteps({{.label = info.family, .axes = steps->attitude}},
+                       vehicle + ": attitude steps of 10 deg from hover (angle-mode-like)", *outputs.attitude_plot);
+  }
   if (outputs.csv) {
     outputs.csv->Commit();
     info.out_file = outputs.csv->path().string();
@@ -134,6 +173,13 @@ void Finish(Outputs& outputs, const Recorder& recorder, const std::string& title
   if (outputs.plot) {
     outputs.plot->Commit();
     info.plot_file = outputs.plot->path().string();
+  }
+  for (auto [file, name] : {std::pair{&outputs.rate_plot, &info.rate_plot_file},
+                            std::pair{&outputs.attitude_plot, &info.attitude_plot_file}}) {
+    if (*file) {
+      (*file)->Commit();
+      *name = (*file)->path().string();
+    }
   }
 }
 
@@ -216,8 +262,9 @@ int RunClosedLoop(const po::variables_map& vm, const AirframeFile& airframe, Run
     throw UsageError(std::string(vm.count("duration") ? "--scenario/--duration: " : "--scenario: ") + e.what());
   }
   Outputs outputs;
-  PrepareOutputs(vm, outputs);
+  PrepareOutputs(vm, outputs, true);
   const GainsFile gains = ReadGainsFile(gains_path, expected, &airframe.airframe);
+  if (std::holds_alternative<PidControllerParams>(gains.params)) outputs.rate_plot.reset();  // no rate loop
   info.family = FamilyName(gains.params);
   info.gains_file = gains_path.string();
   info.scenario = scenario.name;
@@ -244,9 +291,11 @@ int RunClosedLoop(const po::variables_map& vm, const AirframeFile& airframe, Run
   if (info.family == "pid") columns.velocity = columns.rate = false;  // pid has no velocity or rate loop
   Recorder recorder(outputs, columns, true);
   const ScenarioFigures figures = RunScenario(airframe.airframe, gains.params, scenario, options, recorder);
-  Finish(outputs, recorder, name + ", " + info.family + ", " + scenario.name, info);
-  PrintScenarioText(text, info, figures);
-  if (vm["json"].as<bool>()) PrintScenarioJson(out, info, figures);
+  // The inner loops stepped from hover on the same airframe (no wind), ≈ 9 s of simulated flight.
+  const InnerLoopStepSet steps = InnerLoopSteps(airframe.airframe, gains.params, options.physics_rate_hz);
+  Finish(outputs, recorder, name + ", " + info.family + ", " + scenario.name, info, &steps);
+  PrintScenarioText(text, info, figures, &steps);
+  if (vm["json"].as<bool>()) PrintScenarioJson(out, info, figures, &steps);
   return figures.result.diverged() ? kExitDiverged : kExitOk;
 }
 
@@ -271,7 +320,10 @@ std::string SimulateHelp() {
        "sine, the delay [s] and max error [m] over whole periods; for waypoint, the step figures and the\n"
        "arrival time [s] and error after arrival [m]; for wind-hover, max and RMS error [m] per wind level;\n"
        "always the fraction of samples with a motor command at a limit and the control effort [rad/s]; for\n"
-       "dclipid, how many samples each HSIC state lambda1..lambda7 was active per axis.\n"
+       "dclipid, how many samples each HSIC state lambda1..lambda7 was active per axis; and for every closed-loop\n"
+       "run the inner-loop steps from hover (rate 1 rad/s for 1 s, attitude 10 deg for 2 s, per body axis, the\n"
+       "position loops holding the thrust): rise, overshoot, settling (+-2 %), steady-state error (mean over the\n"
+       "last 10 %), the share of samples with a motor at a limit and the commands' range (JSON inner_loop_steps).\n"
        "Replays print the end state.\n\n"
        "Exit codes: 0 ok; 1 bad input (one line on stderr naming FILE:LINE); 2 usage (bad command line);\n"
        "3 the run diverged (status printed; --out and --plot are still written, up to the divergence).\n"

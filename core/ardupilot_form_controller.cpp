@@ -313,10 +313,16 @@ void ArduPilotFormController::PositionControl(const PlantState& state, const Set
 
 // AC_AttitudeControl::input_euler_angle_roll_pitch_yaw → attitude_controller_run_quat without input shaping
 // (ATC_RATE_FF_ENAB = 0).
-void ArduPilotFormController::AttitudeControl(const PlantState& state, const Setpoint& setpoint) {
-  rate_sp_ = ArduPilotAttitudeRateTarget(state.attitude_WB, state.rate_B_rad_s, roll_sp_, pitch_sp_, setpoint.yaw_rad,
-                                         p_.angle_p_1_s, p_.accel_max_rad_s2, 1.0 / rates_.attitude_hz);
-  telemetry_.attitude_sp_rad = {roll_sp_, pitch_sp_, setpoint.yaw_rad};
+void ArduPilotFormController::AttitudeControl(const PlantState& state, const Setpoint& setpoint,
+                                              const LoopInjection& injection) {
+  // Inner-loop step overrides (LoopInjection): the lean angles and heading flown, or the rate target
+  // instead of the angle loop's output; the throttle stays as computed.
+  telemetry_.attitude_sp_rad = injection.attitude_sp_rad ? *injection.attitude_sp_rad
+                                                         : Eigen::Vector3d(roll_sp_, pitch_sp_, setpoint.yaw_rad);
+  const Eigen::Vector3d& sp = telemetry_.attitude_sp_rad;
+  rate_sp_ = ArduPilotAttitudeRateTarget(state.attitude_WB, state.rate_B_rad_s, sp[0], sp[1], sp[2], p_.angle_p_1_s,
+                                         p_.accel_max_rad_s2, 1.0 / rates_.attitude_hz);
+  if (injection.rate_sp_B_rad_s) rate_sp_ = *injection.rate_sp_B_rad_s;
   telemetry_.rate_sp_B_rad_s = rate_sp_;
 }
 
@@ -325,7 +331,7 @@ Eigen::Vector4d ArduPilotFormController::Update(const PlantState& state, const S
   const EulerAngles attitude = EulerFromQuaternion(state.attitude_WB);
   if (schedule_.AttitudeDue(tick_)) {
     if (schedule_.PositionDue(tick_)) PositionControl(state, setpoint, attitude, injection.acceleration_W_m_s2);
-    AttitudeControl(state, setpoint);
+    AttitudeControl(state, setpoint, injection);
   }
   const double dt = 1.0 / rates_.rate_hz;
   // AC_AttitudeControl_Multi::rate_controller_run: each rate PID sees its axis's motor limit flag.

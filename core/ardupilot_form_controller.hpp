@@ -160,7 +160,7 @@ class ArduPilotFormController {
  private:
   void PositionControl(const PlantState& state, const Setpoint& setpoint, const EulerAngles& attitude,
                        const Eigen::Vector3d& injection);
-  void AttitudeControl(const PlantState& state, const Setpoint& setpoint);
+  void AttitudeControl(const PlantState& state, const Setpoint& setpoint, const LoopInjection& injection);
 
   const Airframe& airframe_;
   ArduPilotParameters p_;

@@ -59,27 +59,40 @@ Eigen::Vector4d CascadeController::Update(const PlantState& state, const Setpoin
                                                injection.acceleration_W_m_s2);
       telemetry_.acceleration_sp_W_m_s2 = velocity_loop_.acceleration_sp_W_m_s2();
     }
-    telemetry_.attitude_sp_rad = {thrust_and_tilt_.roll_sp_rad, thrust_and_tilt_.pitch_sp_rad, setpoint.yaw_rad};
+    // An attitude override (LoopInjection, inner-loop steps) replaces the tilt and yaw flown; the thrust stays.
+    ThrustAndTilt tilt_sp = thrust_and_tilt_;
+    double yaw_sp = setpoint.yaw_rad;
+    if (injection.attitude_sp_rad) {
+      tilt_sp.roll_sp_rad = (*injection.attitude_sp_rad)[0];
+      tilt_sp.pitch_sp_rad = (*injection.attitude_sp_rad)[1];
+      yaw_sp = (*injection.attitude_sp_rad)[2];
+    }
+    telemetry_.attitude_sp_rad = {tilt_sp.roll_sp_rad, tilt_sp.pitch_sp_rad, yaw_sp};
     if (params_.velocity.thrust_form == ThrustForm::kPx4) {
       // PX4's attitude controller on the thrust direction and the yaw setpoint (core/px4_form_controller),
-      // with PX4's defaults MC_YAW_WEIGHT 0.4 and MC_*RATE_MAX 220/220/200 deg/s.
+      // with PX4's defaults MC_YAW_WEIGHT 0.4 and MC_*RATE_MAX 220/220/200 deg/s; an attitude override is
+      // the quaternion of its Euler angles (AttitudeFromEuler).
       const Px4Parameters px4_defaults;
-      telemetry_.rate_sp_B_rad_s = Px4AttitudeRateSetpoint(
-          state.attitude_WB, AttitudeFromBodyZ(velocity_loop_.px4_thrust_sp().normalized(), setpoint.yaw_rad),
-          params_.attitude_p_1_s, px4_defaults.yaw_weight, px4_defaults.rate_max_rad_s);
+      const Eigen::Vector4d q_sp = injection.attitude_sp_rad
+                                       ? AttitudeFromEuler(*injection.attitude_sp_rad)
+                                       : AttitudeFromBodyZ(velocity_loop_.px4_thrust_sp().normalized(), yaw_sp);
+      telemetry_.rate_sp_B_rad_s = Px4AttitudeRateSetpoint(state.attitude_WB, q_sp, params_.attitude_p_1_s,
+                                                           px4_defaults.yaw_weight, px4_defaults.rate_max_rad_s);
     } else if (params_.velocity.thrust_form == ThrustForm::kArduPilot) {
       // ArduPilot's angle loop (core/ardupilot_form_controller ArduPilotAttitudeRateTarget:
       // AC_AttitudeControl::attitude_controller_run_quat, thrust vector and heading errors, the plain angle P
       // that ATC_ACCEL_*_MAX = 0 selects, as export writes) instead of Euler errors.
       telemetry_.rate_sp_B_rad_s = ArduPilotAttitudeRateTarget(
-          state.attitude_WB, state.rate_B_rad_s, thrust_and_tilt_.roll_sp_rad, thrust_and_tilt_.pitch_sp_rad,
-          setpoint.yaw_rad, params_.attitude_p_1_s, Eigen::Vector3d::Zero(), 1.0 / params_.loop_rates_hz.attitude_hz);
+          state.attitude_WB, state.rate_B_rad_s, tilt_sp.roll_sp_rad, tilt_sp.pitch_sp_rad, yaw_sp,
+          params_.attitude_p_1_s, Eigen::Vector3d::Zero(), 1.0 / params_.loop_rates_hz.attitude_hz);
     } else {
       // Attitude P on Euler errors → Euler-rate setpoint → body-rate setpoint (§2.5).
-      const Eigen::Vector3d attitude_error = AttitudeError(thrust_and_tilt_, setpoint.yaw_rad, attitude);
+      const Eigen::Vector3d attitude_error = AttitudeError(tilt_sp, yaw_sp, attitude);
       telemetry_.rate_sp_B_rad_s =
           BodyRatesFromEulerRates(attitude, params_.attitude_p_1_s.cwiseProduct(attitude_error));
     }
+    // A rate override (acro-like inner-loop steps) replaces the attitude loop's output.
+    if (injection.rate_sp_B_rad_s) telemetry_.rate_sp_B_rad_s = *injection.rate_sp_B_rad_s;
   }
   // Body-rate PID → angular acceleration → torque (§2.6) → allocation.
   Eigen::Vector3d& u = telemetry_.angular_acceleration_sp_B_rad_s2;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -100,15 +101,29 @@ double NetRotorSpeed(const Airframe& airframe, const Eigen::Vector4d& rotor_spee
 
 namespace quadtune {
 
-/// Test signals added to a controller's loop outputs, to measure loop margins with the loop broken at
-/// the plant input (analysis/margins): L(jω) = −U_controller/U_plant at the break point. Zero in normal runs.
+/// Test signals for a controller's loops; zero and empty in normal runs (every controller's Update
+/// defaults it to {}), and then the controllers compute exactly what they compute without it.
+/// * Added to loop outputs, to measure loop margins with the loop broken at the plant input
+///   (analysis/margins): L(jω) = −U_controller/U_plant at the break point.
+/// * Setpoint overrides, to step an inner loop (cost/step_response): only the attitude or the rate
+///   setpoint is replaced. The position and velocity loops keep running, so the thrust (and its tilt
+///   compensation) is as computed and holds altitude; their tilt and yaw setpoints are then not flown.
+///   Read on every attitude-loop update (one branch each), held in between as the loop's own output is.
+///   If both are set, the rate override wins. The lane forms (core/cascade_lanes) do not take them.
 struct LoopInjection {
   Eigen::Vector3d angular_acceleration_B_rad_s2 = Eigen::Vector3d::Zero();  ///< added to the rate-loop output
   Eigen::Vector3d acceleration_W_m_s2 = Eigen::Vector3d::Zero();            ///< added to the velocity/position-loop output
+  /// Acro-like: replaces the attitude loop's output, the body-rate setpoint (p, q, r) [rad/s] that the
+  /// rate loop flies. Not applicable to the conventional PID (no rate loop): it must stay empty there.
+  std::optional<Eigen::Vector3d> rate_sp_B_rad_s;
+  /// Angle-mode-like: replaces the (roll, pitch, yaw) setpoint [rad, ZYX Euler] that the attitude loop
+  /// flies (the firmware forms turn it into their quaternion setpoint).
+  std::optional<Eigen::Vector3d> attitude_sp_rad;
 };
 
 /// What a controller commanded internally at its last update (for logs and plots). The setpoints are
-/// the controllers' own outputs, before any LoopInjection.
+/// the controllers' own outputs, before any signal LoopInjection adds; a LoopInjection override shows
+/// as the setpoint it replaces (the one flown).
 struct ControllerTelemetry {
   Eigen::Vector3d velocity_sp_W_m_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d acceleration_sp_W_m_s2 = Eigen::Vector3d::Zero();  ///< velocity (pid: position) loop output

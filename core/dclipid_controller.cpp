@@ -57,11 +57,21 @@ Eigen::Vector4d DclipidController::Update(const PlantState& state, const Setpoin
                                                injection.acceleration_W_m_s2);
       telemetry_.acceleration_sp_W_m_s2 = velocity_loop_.acceleration_sp_W_m_s2();
     }
-    telemetry_.attitude_sp_rad = {thrust_and_tilt_.roll_sp_rad, thrust_and_tilt_.pitch_sp_rad, setpoint.yaw_rad};
-    const Eigen::Vector3d attitude_error = AttitudeError(thrust_and_tilt_, setpoint.yaw_rad, attitude);
+    // An attitude override (LoopInjection, inner-loop steps) replaces the tilt and yaw flown; the thrust stays.
+    ThrustAndTilt tilt_sp = thrust_and_tilt_;
+    double yaw_sp = setpoint.yaw_rad;
+    if (injection.attitude_sp_rad) {
+      tilt_sp.roll_sp_rad = (*injection.attitude_sp_rad)[0];
+      tilt_sp.pitch_sp_rad = (*injection.attitude_sp_rad)[1];
+      yaw_sp = (*injection.attitude_sp_rad)[2];
+    }
+    telemetry_.attitude_sp_rad = {tilt_sp.roll_sp_rad, tilt_sp.pitch_sp_rad, yaw_sp};
+    const Eigen::Vector3d attitude_error = AttitudeError(tilt_sp, yaw_sp, attitude);
     const Eigen::Vector3d euler_rate_sp =
         TanhLaw(attitude_error, params_.attitude_gain_1_s, params_.attitude_rate_limit_rad_s);
     telemetry_.rate_sp_B_rad_s = BodyRatesFromEulerRates(attitude, euler_rate_sp);
+    // A rate override (acro-like inner-loop steps) replaces the attitude loop's output.
+    if (injection.rate_sp_B_rad_s) telemetry_.rate_sp_B_rad_s = *injection.rate_sp_B_rad_s;
   }
   Eigen::Vector3d& u = telemetry_.angular_acceleration_sp_B_rad_s2;
   for (int i = 0; i < 3; ++i) u[i] = hsic_[i].Update(telemetry_.rate_sp_B_rad_s[i] - state.rate_B_rad_s[i]);

@@ -1,5 +1,7 @@
 #include "core/pid_controller.hpp"
 
+#include <cassert>
+
 namespace quadtune {
 
 PidController::PidController(const Airframe& airframe, const PidControllerParams& params)
@@ -36,9 +38,15 @@ Eigen::Vector4d PidController::Update(const PlantState& state, const Setpoint& s
     telemetry_.acceleration_sp_W_m_s2 = acceleration_sp;
   }
   // Angle PID on Euler angles; its output is taken as the body angular acceleration (small angles).
-  telemetry_.attitude_sp_rad = {thrust_and_tilt_.roll_sp_rad, thrust_and_tilt_.pitch_sp_rad, setpoint.yaw_rad};
-  const double measured[] = {attitude.roll_rad, attitude.pitch_rad,
-                             setpoint.yaw_rad - WrapAngle(setpoint.yaw_rad - attitude.yaw_rad)};
+  // An attitude override (LoopInjection, inner-loop steps) replaces the angles flown; the thrust stays.
+  // There is no rate loop, so there is no rate override to honour (LoopInjection::rate_sp_B_rad_s).
+  assert(!injection.rate_sp_B_rad_s && "pid has no rate loop: a rate override does not apply");
+  telemetry_.attitude_sp_rad = injection.attitude_sp_rad
+                                   ? *injection.attitude_sp_rad
+                                   : Eigen::Vector3d(thrust_and_tilt_.roll_sp_rad, thrust_and_tilt_.pitch_sp_rad,
+                                                     setpoint.yaw_rad);
+  const double yaw_sp = telemetry_.attitude_sp_rad[2];
+  const double measured[] = {attitude.roll_rad, attitude.pitch_rad, yaw_sp - WrapAngle(yaw_sp - attitude.yaw_rad)};
   Eigen::Vector3d& u = telemetry_.angular_acceleration_sp_B_rad_s2;
   for (int i = 0; i < 3; ++i) u[i] = attitude_pid_[i].Update(telemetry_.attitude_sp_rad[i], measured[i]);
   telemetry_.thrust_sp_N = thrust_and_tilt_.thrust_N;

@@ -61,6 +61,14 @@ Eigen::Vector4d AttitudeFromBodyZ(const Eigen::Vector3d& body_z, double yaw_rad)
   return Canonical(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
 }
 
+Eigen::Vector4d AttitudeFromEuler(const Eigen::Vector3d& euler) {
+  const double sr = std::sin(euler[0]), cr = std::cos(euler[0]), sp = std::sin(euler[1]), cp = std::cos(euler[1]);
+  const double sy = std::sin(euler[2]), cy = std::cos(euler[2]);
+  // Third column of R = Rz(ψ)·Ry(θ)·Rx(φ).
+  const Eigen::Vector3d body_z(cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp);
+  return AttitudeFromBodyZ(body_z, euler[2]);
+}
+
 // ---- control allocation (ControlAllocationPseudoInverse::normalizeControlAllocationMatrix) ----
 
 Px4Allocation::Px4Allocation(const Airframe& airframe) {
@@ -282,9 +290,18 @@ Eigen::Vector3d Px4AttitudeRateSetpoint(const Eigen::Vector4d& q, const Eigen::V
   return rate_sp;
 }
 
-void Px4FormController::AttitudeControl(const PlantState& state) {
-  rate_sp_ = Px4AttitudeRateSetpoint(state.attitude_WB, attitude_sp_, p_.attitude_p_1_s, p_.yaw_weight,
-                                     p_.rate_max_rad_s);
+void Px4FormController::AttitudeControl(const PlantState& state, const LoopInjection& injection) {
+  // Inner-loop step overrides (LoopInjection): the Euler attitude setpoint as PX4's quaternion setpoint,
+  // or the rate setpoint instead of the attitude controller's output; the collective stays as computed.
+  if (injection.attitude_sp_rad) {
+    rate_sp_ = Px4AttitudeRateSetpoint(state.attitude_WB, AttitudeFromEuler(*injection.attitude_sp_rad),
+                                       p_.attitude_p_1_s, p_.yaw_weight, p_.rate_max_rad_s);
+    telemetry_.attitude_sp_rad = *injection.attitude_sp_rad;
+  } else {
+    rate_sp_ = Px4AttitudeRateSetpoint(state.attitude_WB, attitude_sp_, p_.attitude_p_1_s, p_.yaw_weight,
+                                       p_.rate_max_rad_s);
+  }
+  if (injection.rate_sp_B_rad_s) rate_sp_ = *injection.rate_sp_B_rad_s;
   telemetry_.rate_sp_B_rad_s = rate_sp_;
 }
 
@@ -337,7 +354,7 @@ Eigen::Vector4d Px4FormController::Update(const PlantState& state, const Setpoin
                                           const LoopInjection& injection) {
   if (schedule_.AttitudeDue(tick_)) {
     if (schedule_.PositionDue(tick_)) PositionControl(state, setpoint, injection.acceleration_W_m_s2);
-    AttitudeControl(state);
+    AttitudeControl(state, injection);
   }
   const Eigen::Vector3d& units = allocation_.torque_per_unit_Nm();
   const Eigen::Vector3d& J = airframe_.inertia_kg_m2;

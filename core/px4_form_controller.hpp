@@ -129,7 +129,7 @@ class Px4FormController {
 
  private:
   void PositionControl(const PlantState& state, const Setpoint& setpoint, const Eigen::Vector3d& injection);
-  void AttitudeControl(const PlantState& state);
+  void AttitudeControl(const PlantState& state, const LoopInjection& injection);
   Eigen::Vector3d RateControl(const PlantState& state);
 
   const Airframe& airframe_;
@@ -165,5 +165,8 @@ Eigen::Vector3d Px4AttitudeRateSetpoint(const Eigen::Vector4d& q_WB, const Eigen
                                         const Eigen::Vector3d& rate_max_rad_s);
 /// The attitude with body z along `body_z_W` (unit) and heading `yaw_rad` (PX4 ControlMath::bodyzToAttitude).
 Eigen::Vector4d AttitudeFromBodyZ(const Eigen::Vector3d& body_z_W, double yaw_rad);
+/// The attitude of ZYX Euler angles (roll, pitch, yaw) [rad] as PX4 builds an attitude setpoint:
+/// AttitudeFromBodyZ of that attitude's body z at that yaw, the same rotation for |roll| < 90°.
+Eigen::Vector4d AttitudeFromEuler(const Eigen::Vector3d& roll_pitch_yaw_rad);
 
 }  // namespace quadtune

@@ -27,6 +27,9 @@ class StepMeter {
   StepMeter(double initial, double target);
   void Add(double time_s, double response);
   [[nodiscard]] StepMetrics Result() const;
+  /// Times of the first 10 % and 90 % crossings (interpolated; NaN until reached).
+  [[nodiscard]] double rise_start_s() const { return t10_; }
+  [[nodiscard]] double rise_end_s() const { return t90_; }
 
  private:
   double initial_, target_, change_;

@@ -244,6 +244,10 @@ void WriteCurve(const PlotCurve& c, const std::filesystem::path& path) {
 
 void PlotPanels(const PlotFigure& figure, OutputFile& output) {
   if (figure.panels.empty()) throw std::invalid_argument("PlotPanels: expected at least one panel");
+  if (figure.columns < 1) {
+    throw std::invalid_argument("PlotPanels: expected at least one column, found " + std::to_string(figure.columns));
+  }
+  const std::size_t columns = static_cast<std::size_t>(figure.columns);
   std::vector<std::unique_ptr<TempFile>> data;
   std::ostringstream g;
   const bool svg = Lower(output.path().extension().string()) == ".svg";
@@ -255,7 +259,8 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
   }
   g << "set output " << GnuplotQuoted(output.temp_path().string()) << "\n"
     << "set grid\nset key box opaque\n"
-    << "set multiplot layout " << figure.panels.size() << ",1 title " << GnuplotQuoted(figure.title) << " noenhanced\n";
+    << "set multiplot layout " << (figure.panels.size() + columns - 1) / columns << "," << columns << " title "
+    << GnuplotQuoted(figure.title) << " noenhanced\n";
   for (const PlotPanel& panel : figure.panels) {
     g << "set key " << panel.key_position << "\n";
     g << "set xlabel " << GnuplotQuoted(panel.x_label) << " noenhanced\n";

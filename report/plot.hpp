@@ -81,9 +81,10 @@ struct PlotPanel {
 
 struct PlotFigure {
   std::string title{};
-  std::vector<PlotPanel> panels{};  ///< stacked top to bottom
+  std::vector<PlotPanel> panels{};  ///< stacked top to bottom; with columns > 1 row by row, left to right
   int width_px = 1000;
   int height_px = 900;
+  int columns = 1;  ///< panels per row
 };
 
 /// Draws `figure` into `output`'s temporary file (PNG or SVG by the target's extension). Same errors as

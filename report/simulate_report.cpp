@@ -41,6 +41,52 @@ void PrintStatus(std::ostream& out, const SimulationResult& r) {
 void PrintOutputs(std::ostream& out, const RunInfo& info) {
   if (!info.out_file.empty()) out << "trajectory: " << info.out_file << " (" << info.rows << " rows)\n";
   if (!info.plot_file.empty()) out << "plot:       " << info.plot_file << "\n";
+  if (!info.rate_plot_file.empty()) out << "            " << info.rate_plot_file << " (rate steps)\n";
+  if (!info.attitude_plot_file.empty()) out << "            " << info.attitude_plot_file << " (attitude steps)\n";
+}
+
+// One row per loop and axis: the loop's step in deg/s or deg, the StepMeter figures, the mean error at
+// the end, the share of samples with a motor at a limit and the commands' extremes.
+void PrintInnerLoopSteps(std::ostream& out, const InnerLoopStepSet& steps) {
+  out << "inner-loop steps from hover (rate: acro-like, attitude: angle-mode-like; the position loops hold the "
+         "thrust):\n";
+  out << "loop      axis   step [deg(/s)]  rise [s]  overshoot [%]  settling [s]  ss error  at limit [%]  "
+         "cmd/max range\n";
+  auto row = [&](const InnerLoopStepResponse& s) {
+    char head[64];
+    std::snprintf(head, sizeof head, "%-9s %-6s", InnerLoopName(s.options.loop), BodyAxisName(s.options.axis));
+    out << head << Cell(s.options.amplitude * 180.0 / M_PI, 15, "%*.1f") << Cell(s.metrics.rise_time_s, 10, "%*.3f")
+        << Cell(s.metrics.overshoot_percent, 15, "%*.2f") << Cell(s.metrics.settling_time_s, 14, "%*.3f")
+        << Cell(s.steady_state_error * 180.0 / M_PI, 10, "%*.1e") << Cell(100.0 * s.saturated_fraction, 14, "%*.2f")
+        << "  " << Cell(s.min_command_fraction, 4, "%*.2f") << "-" << Cell(s.max_command_fraction, 4, "%-*.2f");
+    if (s.result.diverged()) out << "  diverged at t = " << ShortestText(s.result.end_time_s) << " s";
+    out << "\n";
+  };
+  if (steps.rate) {
+    for (const InnerLoopStepResponse& s : *steps.rate) row(s);
+  } else {
+    out << "rate      (none: pid has no rate loop)\n";
+  }
+  for (const InnerLoopStepResponse& s : steps.attitude) row(s);
+  out << "(rise 10-90 %, settling into +-2 % of the step from the step, ss error = mean setpoint - response over "
+         "the last 10 % [deg(/s)])\n";
+}
+
+void JsonInnerLoop(JsonWriter& j, const std::array<InnerLoopStepResponse, 3>& axes) {
+  j.BeginObject();
+  for (const InnerLoopStepResponse& s : axes) {
+    j.Key(BodyAxisName(s.options.axis)).BeginObject();
+    j.Field("amplitude", s.options.amplitude).Field("unit", InnerLoopUnit(s.options.loop));
+    j.Field("step_time_s", s.options.step_time_s).Field("duration_s", s.options.duration_s);
+    j.Field("status", StatusCode(s.result.status));
+    j.Field("rise_time_s", s.metrics.rise_time_s).Field("overshoot_percent", s.metrics.overshoot_percent);
+    j.Field("settling_time_s", s.metrics.settling_time_s).Field("steady_state_error", s.steady_state_error);
+    j.Field("final_error", s.metrics.final_error_m).Field("peak_time_s", s.peak_time_s);
+    j.Field("saturated_fraction", s.saturated_fraction);
+    j.Field("min_command_fraction", s.min_command_fraction).Field("max_command_fraction", s.max_command_fraction);
+    j.EndObject();
+  }
+  j.EndObject();
 }
 
 void JsonRunInfo(JsonWriter& j, const RunInfo& info) {
@@ -64,6 +110,12 @@ void JsonOutputs(JsonWriter& j, const RunInfo& info) {
   info.out_file.empty() ? j.Null() : j.String(info.out_file);
   j.Key("plot");
   info.plot_file.empty() ? j.Null() : j.String(info.plot_file);
+  if (info.commands_file.empty()) {
+    j.Key("plot_rate_steps");
+    info.rate_plot_file.empty() ? j.Null() : j.String(info.rate_plot_file);
+    j.Key("plot_attitude_steps");
+    info.attitude_plot_file.empty() ? j.Null() : j.String(info.attitude_plot_file);
+  }
   j.EndObject();
 }
 
@@ -87,7 +139,7 @@ std::string StatusCode(SimulationStatus status) {
   return "unknown";
 }
 
-void PrintScenarioText(std::ostream& out, const RunInfo& info, const ScenarioFigures& f) {
+void PrintScenarioText(std::ostream& out, const RunInfo& info, const ScenarioFigures& f, const InnerLoopStepSet* steps) {
   PrintHeader(out, info);
   PrintStatus(out, f.result);
   if (f.step) {
@@ -153,10 +205,11 @@ void PrintScenarioText(std::ostream& out, const RunInfo& info, const ScenarioFig
       out << "\n";
     }
   }
+  if (steps) PrintInnerLoopSteps(out, *steps);
   PrintOutputs(out, info);
 }
 
-void PrintScenarioJson(std::ostream& out, const RunInfo& info, const ScenarioFigures& f) {
+void PrintScenarioJson(std::ostream& out, const RunInfo& info, const ScenarioFigures& f, const InnerLoopStepSet* steps) {
   JsonWriter j(out);
   j.BeginDocument("simulate").Field("mode", "closed_loop");
   JsonRunInfo(j, info);
@@ -219,6 +272,20 @@ void PrintScenarioJson(std::ostream& out, const RunInfo& info, const ScenarioFig
       for (const std::uint64_t n : (*f.hsic_state_counts)[a]) j.Integer(static_cast<std::int64_t>(n));
       j.EndArray();
     }
+    j.EndObject();
+  } else {
+    j.Null();
+  }
+  j.Key("inner_loop_steps");
+  if (steps) {
+    j.BeginObject().Key("rate");
+    if (steps->rate) {
+      JsonInnerLoop(j, *steps->rate);
+    } else {
+      j.Null();
+    }
+    j.Key("attitude");
+    JsonInnerLoop(j, steps->attitude);
     j.EndObject();
   } else {
     j.Null();

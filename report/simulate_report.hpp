@@ -7,6 +7,7 @@
 #include "core/plant.hpp"
 #include "core/simulator.hpp"
 #include "cost/run.hpp"
+#include "cost/step_response.hpp"
 
 namespace quadtune {
 
@@ -23,13 +24,18 @@ struct RunInfo {
   long rows = 0;             ///< trajectory rows (samples) seen
   std::string out_file;
   std::string plot_file;
+  std::string rate_plot_file;      ///< --plot's inner-loop step figures (closed loop; none for pid's rate)
+  std::string attitude_plot_file;
 };
 
 /// "completed", "non_finite", "position_runaway", "rate_runaway" or "tilt_runaway".
 std::string StatusCode(SimulationStatus status);
 
-void PrintScenarioText(std::ostream& out, const RunInfo& info, const ScenarioFigures& figures);
-void PrintScenarioJson(std::ostream& out, const RunInfo& info, const ScenarioFigures& figures);
+/// `steps`: the inner-loop step responses of the same controller, or null for none.
+void PrintScenarioText(std::ostream& out, const RunInfo& info, const ScenarioFigures& figures,
+                       const InnerLoopStepSet* steps = nullptr);
+void PrintScenarioJson(std::ostream& out, const RunInfo& info, const ScenarioFigures& figures,
+                       const InnerLoopStepSet* steps = nullptr);
 
 void PrintReplayText(std::ostream& out, const RunInfo& info, const SimulationResult& result,
                      const PlantState& end_state);

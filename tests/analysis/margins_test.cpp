@@ -26,6 +26,7 @@
 #include <gtest/gtest.h>
 
 #include "analysis/margins.hpp"
+#include "tests/core/loop_params.hpp"
 #include "tests/core/paper_airframe.hpp"
 
 namespace quadtune {
@@ -141,13 +142,7 @@ bool HasWarning(const LoopMargins& m, const std::string& part) {
   return false;
 }
 
-CascadeParams RateLoopAlone(double kp) {
-  // Rate P only, the roll attitude loop open: the roll rate loop is the rate P on ω = u/s alone.
-  CascadeParams p;
-  p.rate_roll = {.kp = kp, .ki = 0.0, .kd = 0.0};
-  p.attitude_p_1_s.x() = 0.0;
-  return p;
-}
+using test::RateLoopAlone;  // rate P only on roll, the roll attitude loop open
 
 MarginOptions RateSweep(double lo, double hi) {
   MarginOptions o;

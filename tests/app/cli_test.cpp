@@ -254,7 +254,8 @@ TEST(Cli, PlotNeedsAKnownExtension) {
   }
   ASSERT_EQ(run.code, kExitOk) << run.err;
   EXPECT_NE(ReadFile(dir / "fig.svg").find("<svg"), std::string::npos);
-  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"fig.svg"});
+  // With the inner-loop step figures beside it (tests/app/simulate_options_test.cpp).
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"fig.svg", "fig_attitude.svg", "fig_rate.svg"}));
 }
 
 TEST(Cli, SwappedAirframeAndGainsFiles) {

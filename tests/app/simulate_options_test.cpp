@@ -45,5 +45,35 @@ TEST(SimulateOptions, ThrottleReplayGoesThroughTheThrottleMap) {
       << out_of_range.err;
 }
 
+TEST(SimulateOptions, PlotAlsoWritesTheInnerLoopStepFigures) {
+  ScratchDir dir;
+  const CliRun run = Cli({"simulate", "--duration", "1", "--plot", (dir / "x.png").string(), "--json"});
+  if (run.code == 1 && run.err.find("gnuplot") != std::string::npos) GTEST_SKIP() << "gnuplot not usable here: " << run.err;
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"x.png", "x_attitude.png", "x_rate.png"}));
+  for (const char* name : {"x.png", "x_rate.png", "x_attitude.png"}) {
+    EXPECT_EQ(ReadFile(dir / name).substr(1, 3), "PNG") << name;
+  }
+  // Listed in the human table (stderr with --json) and in the JSON outputs, with the figures.
+  EXPECT_NE(run.err.find((dir / "x_rate.png").string() + " (rate steps)"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find((dir / "x_attitude.png").string() + " (attitude steps)"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("inner-loop steps from hover"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("\nrate      roll "), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("\nattitude  yaw "), std::string::npos) << run.err;
+  EXPECT_NE(run.out.find("\"plot_rate_steps\":\"" + (dir / "x_rate.png").string() + "\""), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("\"inner_loop_steps\":{\"rate\":{\"roll\":{\"amplitude\":1,"), std::string::npos) << run.out;
+  // An existing step figure is not replaced without --force; pid (no rate loop) writes no rate figure.
+  std::filesystem::remove(dir / "x.png");
+  const CliRun again = Cli({"simulate", "--duration", "1", "--plot", (dir / "x.png").string()});
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.err.find("x_rate.png"), std::string::npos) << again.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+  ScratchDir pid_dir;
+  const CliRun pid = Cli({"simulate", "--controller", "pid", "--duration", "1", "--plot", (pid_dir / "p.svg").string()});
+  ASSERT_EQ(pid.code, 0) << pid.err;
+  EXPECT_EQ(pid_dir.Entries(), (std::vector<std::string>{"p.svg", "p_attitude.svg"}));
+  EXPECT_NE(pid.out.find("rate      (none: pid has no rate loop)"), std::string::npos) << pid.out;
+}
+
 }  // namespace
 }  // namespace quadtune::app::test
