@@ -1,4 +1,4 @@
-# app/: the commands of `quadtune` (simulate, tune, compare, identify, export, log, init, validate): options, exit codes,
+# app/: the commands of `quadtune` (simulate, tune, compare, identify, export, log, init, validate, analyze): options, exit codes,
 # progress and what is printed. Everything else is a library below it. Boost.Program_options is linked
 # here only.
 add_library(quadtune_app STATIC cli.cpp command_line.cpp simulate_command.cpp tune_command.cpp compare_command.cpp

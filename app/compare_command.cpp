@@ -268,6 +268,7 @@ std::string CompareHelp() {
        "  report.html  one self-contained page: every table, the claims, every figure, the text report\n"
        "  frequency_response.csv  every dwell of every loop margin sweep: L, S, T and the fit (quadtune analyze)\n"
        "  step_responses sine_tracking wind_hover_error waypoint_distance (.png and .svg; needs gnuplot)\n"
+       "  rate_steps attitude_steps  each inner loop stepped alone per body axis, the controllers overlaid\n"
        "  bode_<loop> nyquist_<loop>  per loop (rate_roll ... position_z), the controllers overlaid (.png, .svg)\n"
        "  with --tune: <family>_tuned.yaml (loadable by simulate --controller), tuning.csv, *_tuned plots\n\n"
        "Exit codes: 0 ok; 1 bad input (one line naming the file); 2 usage.\n\n"

@@ -26,6 +26,7 @@
 #include "io/output_file.hpp"
 #include "report/frequency_plots.hpp"
 #include "report/html_pages.hpp"
+#include "report/step_plots.hpp"
 #include "report/plot.hpp"
 #include "io/problem_file.hpp"
 #include "io/sha256.hpp"
@@ -474,13 +475,33 @@ struct CheckedResult {
   ControllerParams tuned;
   TuneReport report;
   ScenarioPlots plots;
+  InnerLoopStepSet initial_steps, tuned_steps;  ///< rate and attitude steps on the nominal airframe
 };
+
+// Rows of the before/after table for the inner-loop steps: scenario rate_step / attitude_step, per body axis.
+void AddStepRows(const std::optional<std::array<InnerLoopStepResponse, 3>>& initial,
+                 const std::optional<std::array<InnerLoopStepResponse, 3>>& tuned, std::vector<MetricRow>& rows) {
+  if (!initial || !tuned) return;
+  for (int axis = 0; axis < 3; ++axis) {
+    const InnerLoopStepResponse& a = (*initial)[axis];
+    const InnerLoopStepResponse& b = (*tuned)[axis];
+    const std::string scenario = std::string(InnerLoopName(a.options.loop)) + "_step";
+    const std::string unit = InnerLoopUnit(a.options.loop);
+    const std::string name = BodyAxisName(axis);
+    rows.push_back({scenario, "rise_time_s", name, "s", a.metrics.rise_time_s, b.metrics.rise_time_s, true});
+    rows.push_back({scenario, "overshoot_percent", name, "%", a.metrics.overshoot_percent, b.metrics.overshoot_percent, true});
+    rows.push_back({scenario, "settling_time_s", name, "s", a.metrics.settling_time_s, b.metrics.settling_time_s, true});
+    rows.push_back({scenario, "steady_state_error", name, unit, std::abs(a.steady_state_error), std::abs(b.steady_state_error), true});
+    rows.push_back({scenario, "saturated_fraction", name, "", a.saturated_fraction, b.saturated_fraction, true});
+  }
+}
 
 // The tuned gains checked on every run of the problem, and flown before/after on the nominal airframe.
 CheckedResult CheckResult(const TuneRun& run, const Objective& objective, const SearchOutcome& search) {
   const ProblemFile& file = run.file;
   const Problem& problem = file.problem;
-  CheckedResult result{.tuned = objective.ParamsFromVector(search.summary.best_x), .report = {}, .plots = {}};
+  CheckedResult result{.tuned = objective.ParamsFromVector(search.summary.best_x), .report = {}, .plots = {},
+                       .initial_steps = {}, .tuned_steps = {}};
   TuneReport& report = result.report;
   report.problem_name = problem.name;
   report.problem_file = file.path.string();
@@ -517,6 +538,11 @@ CheckedResult CheckResult(const TuneRun& run, const Objective& objective, const 
           {.name = a.name, .unit = a.unit, .initial = before[i].value, .tuned = a.value, .min = a.min, .max = a.max});
     }
   }
+  // The inner loops stepped alone (acro- and angle-mode-like), initial vs tuned.
+  result.initial_steps = InnerLoopSteps(problem.airframe, problem.initial, problem.simulation.physics_rate_hz);
+  result.tuned_steps = InnerLoopSteps(problem.airframe, result.tuned, problem.simulation.physics_rate_hz);
+  AddStepRows(result.initial_steps.rate, result.tuned_steps.rate, report.before_after);
+  AddStepRows(result.initial_steps.attitude, result.tuned_steps.attitude, report.before_after);
   if (report.check.margins.enabled) {
     const std::vector<MetricRow> rows = MarginRows(report.check.margins);
     report.before_after.insert(report.before_after.end(), rows.begin(), rows.end());
@@ -605,6 +631,29 @@ WrittenOutputs WriteOutputs(const TuneRun& run, const SearchOutcome& search, Che
     }
     files.push_back(std::move(plot));
     report.outputs.push_back(name);
+  }
+  if (written.plot_warning.empty()) {
+    // Rate and attitude steps per body axis, initial vs tuned, with the motor commands.
+    for (const bool rate : {true, false}) {
+      const auto& a = rate ? result.initial_steps.rate : std::optional(result.initial_steps.attitude);
+      const auto& b = rate ? result.tuned_steps.rate : std::optional(result.tuned_steps.attitude);
+      if (!a || !b) continue;
+      const std::vector<LabelledInnerLoopSteps> runs = {{"initial gains", OverlayColour(0), *a},
+                                                        {"tuned gains", OverlayColour(1), *b}};
+      const std::string name = std::string(rate ? "rate" : "attitude") + "_steps.svg";
+      const std::string title = problem.airframe.name + ", " + report.family + ": " + (rate ? "rate" : "attitude") +
+                                " steps per axis, initial vs tuned gains";
+      auto plot = std::make_unique<OutputFile>(out_dir / name, true);
+      try {
+        PlotInnerLoopSteps(runs, title, *plot);
+      } catch (const InputError& e) {
+        written.plot_warning = e.what();
+        break;
+      }
+      figures.push_back({title, DrawnText(*plot)});
+      files.push_back(std::move(plot));
+      report.outputs.push_back(name);
+    }
   }
   if (written.plot_warning.empty()) {
     // Bode and Nyquist of each loop, initial vs tuned (the loops both measurements have dwells of).
@@ -732,6 +781,8 @@ std::string TuneHelp() {
        "  before_after.csv  every figure of every scenario, initial vs tuned gains, nominal airframe\n"
        "  summary.json      the search: per stage algorithm, termination, costs, evaluations, time; parameters\n"
        "  <scenario>.png    tuned vs initial responses (x, y, z against time; needs gnuplot)\n"
+       "  rate_steps.svg, attitude_steps.svg  each loop stepped alone per body axis (1 rad/s, 10 deg), initial vs\n"
+       "                    tuned, with the motor commands; their rise, overshoot, settling in before_after.csv\n"
        "  frequency_response.csv  initial and tuned: every dwell of each loop's sweep, L, S, T and the fit\n"
        "  bode_<loop>.svg, nyquist_<loop>.svg  initial vs tuned per loop (rate_roll ... position_z): PM, GM, Ms\n"
        "                    marked; the full sweep for loops with margin limits, else the coarse one\n"

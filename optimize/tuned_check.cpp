@@ -10,10 +10,11 @@
 namespace quadtune {
 namespace {
 
-LoopMargins FullSweep(const Problem& problem, const ControllerParams& params, const LoopId& loop) {
+LoopMargins Sweep(const Problem& problem, const ControllerParams& params, const LoopId& loop, bool full) {
+  const double rate_hz = problem.simulation.physics_rate_hz;
   try {
     return MeasureLoopMargins(problem.airframe, params, loop,
-                              FullMarginOptions(params, problem.simulation.physics_rate_hz));
+                              full ? FullMarginOptions(params, rate_hz) : CoarseMarginOptions(params, rate_hz));
   } catch (const std::invalid_argument& e) {  // options the controller's loop rates do not allow
     LoopMargins m;
     m.loop = LoopName(loop);
@@ -45,8 +46,8 @@ MarginCheck CheckMargins(const Objective& objective, const ControllerParams& tun
   for (std::size_t i = 0; i < check.loops.size(); ++i) {
     LoopMarginCheck& c = check.loops[i];
     c.loop = problem.limits.margin_loops[i];
-    tasks.emplace_back([&problem, &c] { c.initial = FullSweep(problem, problem.initial, c.loop); });
-    tasks.emplace_back([&problem, &c, &tuned] { c.tuned = FullSweep(problem, tuned, c.loop); });
+    tasks.emplace_back([&problem, &c] { c.initial = Sweep(problem, problem.initial, c.loop, true); });
+    tasks.emplace_back([&problem, &c, &tuned] { c.tuned = Sweep(problem, tuned, c.loop, true); });
     tasks.emplace_back([&objective, &c, &tuned] { c.tuned_coarse = objective.EstimateMargins(&tuned, c.loop); });
   }
   RunTasks(tasks, threads);
@@ -80,8 +81,8 @@ std::vector<LoopResponses> MeasureResponses(const Objective& objective, const Co
       r.full_sweep = true;
       continue;
     }
-    tasks.emplace_back([&objective, &problem, &r] { r.initial = objective.EstimateMargins(&problem.initial, r.loop); });
-    tasks.emplace_back([&objective, &tuned, &r] { r.tuned = objective.EstimateMargins(&tuned, r.loop); });
+    tasks.emplace_back([&problem, &r] { r.initial = Sweep(problem, problem.initial, r.loop, false); });
+    tasks.emplace_back([&problem, &tuned, &r] { r.tuned = Sweep(problem, tuned, r.loop, false); });
   }
   RunTasks(tasks, threads);
   return responses;

@@ -6,6 +6,7 @@
 
 #include "report/compare_tables.hpp"
 #include "report/frequency_plots.hpp"
+#include "report/step_plots.hpp"
 
 namespace quadtune {
 namespace {
@@ -155,6 +156,19 @@ std::vector<NamedFigure> CompareFigures(const std::vector<ControllerResults>& re
       {"waypoint_distance" + suffix,
        WaypointDistance(results, "flight to (5, 5, 5) m in level-2 wind (paper Fig. 11): " + where)},
   };
+  // Rate and attitude steps per body axis, the controllers overlaid (pid has no rate loop).
+  for (const bool rate : {true, false}) {
+    std::vector<LabelledInnerLoopSteps> runs;
+    for (const ControllerResults& r : results) {
+      const auto& steps = rate ? r.steps.rate : std::optional(r.steps.attitude);
+      if (steps) runs.push_back({FamilyTitle(r.controller.family), Colour(r.controller.family), *steps});
+    }
+    if (runs.empty()) continue;
+    const std::string loop = rate ? "rate" : "attitude";
+    figures.push_back({loop + "_steps" + suffix,
+                       InnerLoopStepFigure(runs, loop + " loop stepped alone per body axis (" +
+                                                     (rate ? "1 rad/s" : "10 deg") + "), hover: " + where)});
+  }
   // Bode and Nyquist of each loop, the controllers overlaid (those whose measurement has dwells).
   for (const auto kind : {LoopId::Kind::kRate, LoopId::Kind::kPosition}) {
     for (int axis = 0; axis < 3; ++axis) {

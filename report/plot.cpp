@@ -274,11 +274,9 @@ void PlotPanels(const PlotFigure& figure, OutputFile& output) {
   }
   g << "set output " << GnuplotQuoted(output.temp_path().string()) << "\n"
     << "set grid\nset key box opaque\n"
-    << "set lmargin 11
-"  // the same left margin in every panel: their x axes line up
+    << "set lmargin 11\n"  // the same left margin in every panel: their x axes line up
     << "set multiplot layout " << (figure.panels.size() + columns - 1) / columns << "," << columns << " title "
-    << GnuplotQuoted(figure.title) << " noenhanced
-";
+    << GnuplotQuoted(figure.title) << " noenhanced\n";
   for (const PlotPanel& panel : figure.panels) {
     g << "set key " << panel.key_position << "\n";
     g << "set xlabel " << GnuplotQuoted(panel.x_label) << " noenhanced\n";

@@ -213,6 +213,7 @@ std::vector<ControllerResults> RunComparison(const Airframe& airframe, const std
       BandMeter band(waypoint.arrival_radius_m);
       r.waypoint = Fly(windy, p, waypoint, settings.simulation, &band);
       r.band = band.Result();
+      r.steps = InnerLoopSteps(airframe, p, settings.simulation.physics_rate_hz);
     });
   }
   RunTasks(tasks, settings.threads);

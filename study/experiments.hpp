@@ -13,6 +13,7 @@
 #include "core/airframe.hpp"
 #include "core/simulator.hpp"
 #include "analysis/margins.hpp"
+#include "cost/step_response.hpp"
 #include "cost/position_series.hpp"
 #include "cost/run.hpp"
 #include "cost/scenario.hpp"
@@ -107,6 +108,7 @@ struct ControllerResults {
   ExperimentRun step{}, sine{}, hover{}, waypoint{};
   ArrivalBand band{};
   AxisMargins margins{};
+  InnerLoopStepSet steps{};  ///< rate and attitude steps per body axis (cost/step_response)
 };
 
 /// Flies every experiment and measures the margins of every controller, on `airframe` (step, sine,

@@ -43,8 +43,11 @@ namespace quadtune::test {
 
 inline constexpr double kBrowserTimeout_s = 60.0;
 inline constexpr int kBrowserWidth_px = 1000;
-// Chromium's compositor does not draw taller pages in one screenshot.
+// Chromium's compositor does not draw taller pages in one screenshot: a taller page is shot in tiles of
+// this height and the tiles stacked.
 inline constexpr int kMaxScreenshotHeight_px = 16000;
+// Tiles at most, i.e. pages up to 8 × 16000 px.
+inline constexpr int kMaxScreenshotTiles = 8;
 
 /// Chromium's executable on PATH ("chromium", or "chromium-browser" elsewhere), or nullopt.
 inline std::optional<std::filesystem::path> FindChromium() {
@@ -99,7 +102,7 @@ struct BrowserPage {
   std::vector<std::string> console_messages;  ///< the page's own: console output, script errors, failed loads
   std::vector<FigureBox> figures;             ///< in document order
   int document_height_px = 0;
-  Screenshot screenshot;  ///< the whole page (up to kMaxScreenshotHeight_px)
+  Screenshot screenshot;  ///< the whole page (up to kMaxScreenshotTiles tiles of kMaxScreenshotHeight_px)
   double seconds = 0.0;   ///< wall time of all Chromium runs
 };
 
@@ -140,6 +143,10 @@ inline constexpr const char* kHarness = R"js(<script>(function () {
       console.log(tag + 'figure ' + Math.round(r.left + scrollX) + ' ' + Math.round(r.top + scrollY) + ' ' +
                   Math.round(r.width) + ' ' + Math.round(r.height));
     }
+    // A tile of a tall page (#tile=Y): the page moved up by Y px for the screenshot (scrolling leaves
+    // a headless screenshot blank; a transform moves what is drawn, not the layout measured above).
+    var tile = /tile=(\d+)/.exec(location.hash);
+    if (tile) d.style.transform = 'translateY(-' + tile[1] + 'px)';
   });
 })();</script>)js";
 
@@ -248,7 +255,7 @@ inline std::string ReadPng(const std::filesystem::path&, Screenshot&) { return "
 // One Chromium run: the page at kBrowserWidth_px × height_px, screenshot into `png`.
 inline std::string Shoot(const std::filesystem::path& chromium, const std::filesystem::path& page,
                          const std::filesystem::path& dir, int height_px, const std::filesystem::path& png,
-                         std::string& log) {
+                         std::string& log, int tile_offset_px = 0) {
   const std::filesystem::path profile = dir / "profile";
   std::filesystem::remove_all(profile);
   const std::vector<std::string> argv = {
@@ -261,7 +268,8 @@ inline std::string Shoot(const std::filesystem::path& chromium, const std::files
       // The console on stderr; pixels = CSS pixels; no scrollbar to narrow the page between the two runs.
       "--enable-logging=stderr", "--v=0", "--force-device-scale-factor=1", "--hide-scrollbars",
       "--window-size=" + std::to_string(kBrowserWidth_px) + "," + std::to_string(height_px),
-      "--screenshot=" + png.string(), "file://" + page.string()};
+      "--screenshot=" + png.string(),
+      "file://" + page.string() + (tile_offset_px > 0 ? "#tile=" + std::to_string(tile_offset_px) : "")};
   const std::string failed = Run(argv, dir / "stdout.txt", dir / "stderr.txt", kBrowserTimeout_s);
   log = ReadAll(dir / "stderr.txt");
   return failed;
@@ -320,6 +328,27 @@ inline BrowserPage LoadInBrowser(const std::filesystem::path& report) {
     if (needed_px <= height_px) break;  // the whole page is in the screenshot
     height_px = needed_px;
   }
+  // The rest of a page taller than one screenshot, tile by tile below the first, stacked onto it.
+  const int page_px = std::min(page.document_height_px, kMaxScreenshotTiles * kMaxScreenshotHeight_px);
+  for (int offset = kMaxScreenshotHeight_px; page.error.empty() && offset < page_px; offset += kMaxScreenshotHeight_px) {
+    std::string log;
+    const std::filesystem::path png = dir / "tile.png";
+    page.error = detail::Shoot(*chromium, copy, dir, std::min(kMaxScreenshotHeight_px, page_px - offset), png, log,
+                               offset);
+    if (!page.error.empty()) break;
+    for (const std::string& message : detail::ConsoleMessages(log)) {
+      if (message.rfind(detail::kTag, 0) != 0) page.console_messages.push_back(message);
+    }
+    Screenshot tile;
+    page.error = detail::ReadPng(png, tile);
+    if (page.error.empty() && tile.width_px != page.screenshot.width_px) {
+      page.error = "a tile of the screenshot is " + std::to_string(tile.width_px) + " px wide, the first " +
+                   std::to_string(page.screenshot.width_px);
+    }
+    if (!page.error.empty()) break;
+    page.screenshot.rgb.insert(page.screenshot.rgb.end(), tile.rgb.begin(), tile.rgb.end());
+    page.screenshot.height_px += tile.height_px;
+  }
   page.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (page.error.empty()) std::filesystem::remove_all(dir);  // kept for a look when something failed
   return page;
@@ -354,7 +383,7 @@ inline std::string BlankFigure(const BrowserPage& page, std::size_t index) {
   if (box.width_px <= 0 || box.height_px <= 0) return "figure " + std::to_string(index + 1) + " has no size";
   if (box.y_px + box.height_px > page.screenshot.height_px) {
     return "figure " + std::to_string(index + 1) + " is below the screenshot (page taller than " +
-           std::to_string(kMaxScreenshotHeight_px) + " px)";
+           std::to_string(kMaxScreenshotTiles * kMaxScreenshotHeight_px) + " px)";
   }
   const Ink ink = InkIn(page.screenshot, box);
   if (ink.colours > 1 && ink.non_background_fraction >= kMinInkFraction) return "";
