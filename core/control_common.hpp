@@ -121,6 +121,15 @@ struct LoopInjection {
   std::optional<Eigen::Vector3d> attitude_sp_rad;
 };
 
+/// The tilt and yaw setpoints the attitude loop flies: the controller's own, or LoopInjection's attitude
+/// override (inner-loop steps); the thrust stays the controller's.
+inline void ApplyAttitudeOverride(const LoopInjection& injection, ThrustAndTilt& tilt_sp, double& yaw_sp) {
+  if (!injection.attitude_sp_rad) return;
+  tilt_sp.roll_sp_rad = (*injection.attitude_sp_rad)[0];
+  tilt_sp.pitch_sp_rad = (*injection.attitude_sp_rad)[1];
+  yaw_sp = (*injection.attitude_sp_rad)[2];
+}
+
 /// What a controller commanded internally at its last update (for logs and plots). The setpoints are
 /// the controllers' own outputs, before any signal LoopInjection adds; a LoopInjection override shows
 /// as the setpoint it replaces (the one flown).

@@ -60,11 +60,7 @@ Eigen::Vector4d DclipidController::Update(const PlantState& state, const Setpoin
     // An attitude override (LoopInjection, inner-loop steps) replaces the tilt and yaw flown; the thrust stays.
     ThrustAndTilt tilt_sp = thrust_and_tilt_;
     double yaw_sp = setpoint.yaw_rad;
-    if (injection.attitude_sp_rad) {
-      tilt_sp.roll_sp_rad = (*injection.attitude_sp_rad)[0];
-      tilt_sp.pitch_sp_rad = (*injection.attitude_sp_rad)[1];
-      yaw_sp = (*injection.attitude_sp_rad)[2];
-    }
+    ApplyAttitudeOverride(injection, tilt_sp, yaw_sp);
     telemetry_.attitude_sp_rad = {tilt_sp.roll_sp_rad, tilt_sp.pitch_sp_rad, yaw_sp};
     const Eigen::Vector3d attitude_error = AttitudeError(tilt_sp, yaw_sp, attitude);
     const Eigen::Vector3d euler_rate_sp =
