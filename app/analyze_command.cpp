@@ -181,7 +181,8 @@ std::string AnalyzeHtml(const AnalyzeInputs& in, const std::string& command_line
                 .notes = {},
                 .tables = {},
                 .figures = {},
-                .texts = {}};
+                .texts = {},
+                .inputs = {}};
   page.summary = {{"gains", in.gains_file + " (" + in.family + ")"},
                   {"airframe", in.airframe_file},
                   {"sweep", std::string(in.quick ? "coarse" : "full") + " sine dwells, physics at " +
@@ -208,6 +209,7 @@ std::string AnalyzeHtml(const AnalyzeInputs& in, const std::string& command_line
   }
   page.tables.push_back(std::move(table));
   page.figures = figures;
+  page.inputs = {{"gains", in.gains_file}, {"airframe", in.airframe_file}};
   return PageHtml(page);
 }
 

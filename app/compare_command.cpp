@@ -529,7 +529,10 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
   std::vector<std::pair<std::string, const std::vector<Claim>*>> claim_lists = {
       {s.tune ? "against the bundled gains" : "against this simulation", &claims}};
   if (s.tune) claim_lists.push_back({"against the tuned gains (same budget, cost and seed for all)", &tuned_claims});
-  add_text("report.html", CompareHtml(TypedCommand("compare", args), tables, claim_lists, html_figures, text.all()));
+  std::vector<HtmlInput> inputs = {{"problem", file.path}, {"airframe", file.airframe_path}};
+  for (const ControllerEntry& c : bundled_controllers) inputs.push_back({c.family + " gains", c.gains_file});
+  add_text("report.html",
+           CompareHtml(TypedCommand("compare", args), inputs, tables, claim_lists, html_figures, text.all()));
   for (PendingFile& f : files) f.file->Commit();
   if (!plot_warning.empty()) err << "warning: plots not drawn: " << plot_warning << "\n";
   if (s.json) out << json_text.str();

@@ -609,7 +609,8 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
                   .notes = {},
                   .tables = {},
                   .figures = {},
-                  .texts = {}};
+                  .texts = {},
+                  .inputs = {{"log", log_path}}};
     page.summary = {{"log", log_path.string()},
                     {"format", log.format + ", " + std::to_string(log.rows) + " rows, " +
                                    std::to_string(log.channels.size()) + " motors"},

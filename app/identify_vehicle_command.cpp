@@ -522,12 +522,14 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
                   .notes = {},
                   .tables = {},
                   .figures = {},
-                  .texts = {}};
+                  .texts = {},
+                  .inputs = {{"log", log_path}}};
     page.summary = {{"log", log_path.string()},
                     {"read as", read.source},
                     {"window", Format("%.3f .. %.3f s", summary.window_start_s, summary.window_end_s)},
                     {"airframe written", (*folder / "airframe.yaml").string()}};
     page.notes = read.notes;
+    if (vm.count("check")) page.inputs.push_back({"check log", vm["check"].as<std::string>()});
     page.texts = {{"the identification (report.txt)", report_text}, {"airframe.yaml", airframe_yaml}};
     // Each figure also as SVG for report.html (the folder keeps the PNG).
     if (plot_fit) {

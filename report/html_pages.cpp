@@ -3,7 +3,9 @@
 #include <cmath>
 
 #include "core/format.hpp"
+#include "io/manifest.hpp"
 #include "io/number_text.hpp"
+#include "io/sha256.hpp"
 #include "report/html_report.hpp"
 
 namespace quadtune {
@@ -21,6 +23,24 @@ void AddFigures(HtmlReport& html, const std::vector<HtmlFigure>& figures) {
   if (figures.empty()) return;
   html.AddSection("Figures");
   for (const HtmlFigure& f : figures) html.AddFigure(f.caption, f.svg);
+}
+
+// What a manifest records of a run that has none: the inputs with the SHA-256 of their bytes and the program.
+void AddProvenance(HtmlReport& html, const std::vector<HtmlInput>& inputs) {
+  html.AddSection("Provenance");
+  std::vector<std::vector<std::string>> rows;
+  for (const HtmlInput& in : inputs) {
+    std::string hash;
+    try {
+      hash = FileSha256Hex(in.path);
+    } catch (const std::exception&) {
+      hash = "(not readable)";
+    }
+    rows.push_back({in.role, in.path.string(), hash});
+  }
+  if (!rows.empty()) html.AddTable("the inputs", {"role", "file", "SHA-256"}, rows);
+  html.AddSummary({{"quadtune", QuadtuneVersion() + " (git " + GitDescribe() + ")"},
+                   {"compiler", CompilerDescription() + ", " + BuildType()}});
 }
 
 }  // namespace
@@ -85,7 +105,8 @@ std::string TuneHtml(const TuneReport& r, const TunerSummary& summary, const std
   return html.Render();
 }
 
-std::string CompareHtml(const std::string& command_line, const std::vector<Table>& tables,
+std::string CompareHtml(const std::string& command_line, const std::vector<HtmlInput>& inputs,
+                        const std::vector<Table>& tables,
                         const std::vector<std::pair<std::string, const std::vector<Claim>*>>& claims,
                         const std::vector<HtmlFigure>& figures, const std::string& report_text) {
   HtmlReport html("quadtune compare: DCLIPID, cascade PID and PID beside the paper's numbers", command_line);
@@ -118,6 +139,7 @@ std::string CompareHtml(const std::string& command_line, const std::vector<Table
   AddFigures(html, figures);
   html.AddSection("Report");
   html.AddPreformatted(report_text);
+  AddProvenance(html, inputs);
   return html.Render();
 }
 
@@ -138,6 +160,7 @@ std::string PageHtml(const HtmlPage& page) {
       html.AddPreformatted(t.text);
     }
   }
+  AddProvenance(html, page.inputs);
   return html.Render();
 }
 

@@ -2,6 +2,7 @@
 // printed or wrote, every figure it drew, and what it wrote (manifest, gains, airframe or motor files).
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,12 @@
 #include "study/claims.hpp"
 
 namespace quadtune {
+
+/// An input file of a run, shown with the SHA-256 of its bytes (what a manifest would record).
+struct HtmlInput {
+  std::string role;  ///< e.g. "gains", "airframe", "log"
+  std::filesystem::path path;
+};
 
 /// One figure of a page: its caption and the SVG text gnuplot drew.
 struct HtmlFigure {
@@ -23,8 +30,9 @@ struct HtmlFigure {
                                    const std::string& command_line, const std::vector<HtmlFigure>& figures,
                                    const std::string& gains_yaml, const std::string& manifest_yaml);
 
-/// compare: the printed header (`preamble`), every table, the claims, the figures and the text report.
-[[nodiscard]] std::string CompareHtml(const std::string& command_line, const std::vector<Table>& tables,
+/// compare: every table, the claims, the figures, the text report, and the inputs and program (provenance).
+[[nodiscard]] std::string CompareHtml(const std::string& command_line, const std::vector<HtmlInput>& inputs,
+                                      const std::vector<Table>& tables,
                                       const std::vector<std::pair<std::string, const std::vector<Claim>*>>& claims,
                                       const std::vector<HtmlFigure>& figures, const std::string& report_text);
 
@@ -46,6 +54,7 @@ struct HtmlPage {
   std::vector<HtmlTable> tables;
   std::vector<HtmlFigure> figures;
   std::vector<HtmlText> texts;
+  std::vector<HtmlInput> inputs;  ///< listed with their SHA-256 under "Provenance", beside the program
 };
 [[nodiscard]] std::string PageHtml(const HtmlPage& page);
 

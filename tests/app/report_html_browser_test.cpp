@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/sha256.hpp"
 #include "tests/app/app_test_util.hpp"
 #include "tests/optimize/synthetic_motor_log.hpp"
 #include "tests/report/browser.hpp"
@@ -49,6 +50,10 @@ TEST(ReportHtmlBrowser, AnalyzeShowsTheMarginsTableAndEveryLoopsFigures) {
   const auto report = dir / "out" / "report.html";
   EXPECT_EQ(FiguresIn(report), 4);  // Bode and Nyquist of two loops
   EXPECT_NE(ReadFile(report).find("loop margins (margins.csv)"), std::string::npos);
+  // The inputs with their hashes and the program, as a manifest would record them.
+  EXPECT_NE(ReadFile(report).find("Provenance"), std::string::npos);
+  EXPECT_NE(ReadFile(report).find(FileSha256Hex(quadtune::test::SourceDir() / "configs/gains/cascade_paper_table1.yaml")),
+            std::string::npos);
   ExpectSelfContained(report);
   quadtune::test::ExpectReadable(quadtune::test::LoadInBrowser(report), 4);
 }
