@@ -265,6 +265,8 @@ inline std::string Shoot(const std::filesystem::path& chromium, const std::files
       "--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=<-loopback>",
       "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-extensions",
       "--disable-breakpad", "--mute-audio",
+      // A container's /dev/shm may be too small for a tall page: shared memory from /tmp instead.
+      "--disable-dev-shm-usage",
       // The console on stderr; pixels = CSS pixels; no scrollbar to narrow the page between the two runs.
       "--enable-logging=stderr", "--v=0", "--force-device-scale-factor=1", "--hide-scrollbars",
       "--window-size=" + std::to_string(kBrowserWidth_px) + "," + std::to_string(height_px),
