@@ -96,6 +96,24 @@ std::string TuneHtml(const TuneReport& r, const TunerSummary& summary, const std
   html.AddTable("every figure of every scenario on the nominal airframe, initial vs tuned gains (before_after.csv)",
                 {"scenario", "metric", "axis", "unit", "initial", "tuned", "change"}, rows,
                 {false, false, false, false, true, true, true});
+  if (!r.check.responses.empty()) {
+    html.AddSection("Loop margins");
+    rows.clear();
+    auto margins = [](const LoopMargins& m) -> std::vector<std::string> {
+      if (!m.valid) return {"not measured", "", ""};
+      return {Format("%.1f", m.gain_margin_db), Format("%.1f", m.phase_margin_deg), Format("%.2f", m.peak_sensitivity)};
+    };
+    for (const LoopResponses& l : r.check.responses) {
+      std::vector<std::string> row = {LoopName(l.loop), l.full_sweep ? "full" : "coarse"};
+      for (const std::string& cell : margins(l.initial)) row.push_back(cell);
+      for (const std::string& cell : margins(l.tuned)) row.push_back(cell);
+      rows.push_back(std::move(row));
+    }
+    html.AddTable("gain margin GM [dB], phase margin PM [deg] and peak sensitivity Ms at hover, initial vs tuned "
+                  "(inf: no crossover in the swept range; the Bode and Nyquist figures below)",
+                  {"loop", "sweep", "GM initial", "PM initial", "Ms initial", "GM tuned", "PM tuned", "Ms tuned"}, rows,
+                  {false, false, true, true, true, true, true, true});
+  }
   AddFigures(html, figures);
   html.AddSection("Files");
   html.AddParagraph("gains.yaml");

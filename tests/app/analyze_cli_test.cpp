@@ -77,9 +77,10 @@ TEST(AnalyzeCli, RateLoopWithMotorLagAndDelayIsItsClosedFormInTheCsv) {
     EXPECT_NEAR(std::stod(row.at("S_magnitude_db")), -20.0 * std::log10(std::abs(1.0 + measured)), 1e-9);
     EXPECT_LT(std::stod(row.at("residual")), 0.01) << w;
   }
-  // Tolerance: the square law from Ω to torque the model linearises (0.2 % of the signal at A = 2 rad/s²,
-  // most of it in the second harmonic) and the lag's aliasing (< 1e-4 of |L|).
-  EXPECT_LT(worst, 3e-3);
+  // Measured: 3.2e-5. Tolerance: the square law from Ω to torque the model linearises (0.2 % of the signal
+  // at A = 2 rad/s², nearly all of it in the second harmonic, which the first-harmonic fit leaves out) and
+  // the lag's aliasing (< 1e-4 of |L|).
+  EXPECT_LT(worst, 1e-4);
   EXPECT_LT(worst_phase_deg, 1e-9);
   const std::string margins = ReadFile(dir / "out" / "margins.csv");
   EXPECT_NE(margins.find("rate_roll,1,2,"), std::string::npos) << margins;

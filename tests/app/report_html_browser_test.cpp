@@ -67,7 +67,7 @@ TEST(ReportHtmlBrowser, TuneShowsTheTablesTheStepsAndTheFrequencyResponses) {
   // step and sine, rate and attitude steps, Bode and Nyquist of six loops.
   EXPECT_EQ(FiguresIn(report), 2 + 2 + 12);
   const std::string html = ReadFile(report);
-  for (const char* part : {"the searched parameters", "before_after.csv", "manifest.yaml", "rate_step"}) {
+  for (const char* part : {"the searched parameters", "before_after.csv", "manifest.yaml", "rate_step", "Loop margins"}) {
     EXPECT_NE(html.find(part), std::string::npos) << part;
   }
   ExpectSelfContained(report);
