@@ -234,8 +234,15 @@ std::string BareName(const std::string& name) {
 }
 
 int FindColumn(const Table& t, const std::string& wanted, const std::string& option) {
+  // A name written twice is ambiguous: which of the two is meant is not for the reader to guess.
+  std::vector<int> exact;
   for (std::size_t c = 0; c < t.header.size(); ++c) {
-    if (t.header[c] == wanted) return static_cast<int>(c);
+    if (t.header[c] == wanted) exact.push_back(static_cast<int>(c));
+  }
+  if (exact.size() == 1) return exact[0];
+  if (exact.size() > 1) {
+    throw MakeInputError(t.path, t.header_line, option + " " + Quoted(wanted, 48), "the column once in the header",
+                         "it is columns " + std::to_string(exact[0] + 1) + " and " + std::to_string(exact[1] + 1));
   }
   std::vector<int> loose;
   for (std::size_t c = 0; c < t.header.size(); ++c) {

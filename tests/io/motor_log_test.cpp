@@ -53,6 +53,19 @@ MotorLogRequest Mapped(const std::string& time, const std::string& command, cons
   return r;
 }
 
+TEST(MotorLog, AColumnNamedTwiceIsRefusedNamingBoth) {
+  // Issue 13: "u" twice in the header took the first silently; which one is meant is the user's to say.
+  ScratchDir dir;
+  const auto path = WriteFile(dir / "twice.csv", "t,u,u,w\n0,0.1,0.2,100\n0.01,0.1,0.2,100\n");
+  const std::string error = ErrorOf(path, Mapped("t", "u", "w"));
+  EXPECT_NE(error.find("twice.csv:1:"), std::string::npos) << error;
+  EXPECT_NE(error.find("expected the column once in the header"), std::string::npos) << error;
+  EXPECT_NE(error.find("columns 2 and 3"), std::string::npos) << error;
+  // A name written once beside a loose match of another (case, unit) is still found exactly.
+  const auto once = WriteFile(dir / "once.csv", "t,u,U (us),w\n0,0.1,0.2,100\n0.01,0.1,0.2,100\n");
+  EXPECT_EQ(ErrorOf(once, Mapped("t", "u", "w")).find("once in the header"), std::string::npos);
+}
+
 TEST(MotorLog, ReadsATytoExportWithAllItsTraps) {
   ScratchDir dir;
   const auto path = WriteFile(dir / "tyto.csv", TytoExport());
