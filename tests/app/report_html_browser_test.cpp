@@ -3,7 +3,6 @@
 // what the command's own outputs say it drew. Skips without chromium, libpng or gnuplot.
 #include <cstdio>
 #include <cstdlib>
-#include <regex>
 
 #include <gtest/gtest.h>
 
@@ -34,11 +33,17 @@ int FiguresIn(const std::filesystem::path& report) {
   return n;
 }
 
-// No script, nothing fetched: the page is one self-contained file.
+// No script, nothing fetched: the page is one self-contained file (every href and src within it).
 void ExpectSelfContained(const std::filesystem::path& report) {
   const std::string html = ReadFile(report);
   EXPECT_EQ(html.find("<script"), std::string::npos);
-  EXPECT_FALSE(std::regex_search(html, std::regex(R"((href|src)\s*=\s*["']?(https?:|//))")));
+  for (const char* attribute : {"href=", "src="}) {
+    for (std::size_t at = html.find(attribute); at != std::string::npos; at = html.find(attribute, at + 1)) {
+      std::size_t value = at + std::string(attribute).size();
+      if (value < html.size() && (html[value] == '"' || html[value] == '\'')) ++value;
+      EXPECT_EQ(html.compare(value, 1, "#"), 0) << html.substr(at, 80);
+    }
+  }
 }
 
 TEST(ReportHtmlBrowser, AnalyzeShowsTheMarginsTableAndEveryLoopsFigures) {
