@@ -142,6 +142,11 @@ YamlMap YamlMap::LoadFile(const std::filesystem::path& path, std::string_view wh
   if (std::filesystem::is_directory(status)) {
     throw MakeInputError(path, 0, "", "a YAML " + std::string(what), "a directory");
   }
+  // A FIFO or a socket would block the read until someone writes to it (a config is a file on disk).
+  if (std::filesystem::is_fifo(status) || std::filesystem::is_socket(status)) {
+    throw MakeInputError(path, 0, "", "a YAML " + std::string(what),
+                         std::filesystem::is_fifo(status) ? "a FIFO" : "a socket");
+  }
   std::ifstream in(path);
   if (!in) throw MakeInputError(path, 0, "", "a readable " + std::string(what), "a file that cannot be opened");
   const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

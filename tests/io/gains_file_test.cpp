@@ -3,6 +3,7 @@
 #include "io/gains_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "io/airframe_file.hpp"
 #include "io/input_error.hpp"
@@ -240,3 +241,23 @@ TEST(GainsFile, LoopRatesMustDivide) {
 
 }  // namespace
 }  // namespace quadtune::app
+
+namespace quadtune {
+namespace {
+
+TEST(GainsFile, AFifoIsRefusedWithoutWaitingForAWriter) {
+  // A FIFO given as a YAML file blocked the read until someone wrote to it (quadtune analyze --gains FIFO hung).
+  app::test::ScratchDir dir;
+  const auto fifo = dir / "gains.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    (void)ReadGainsFile(fifo, "any");
+    ADD_FAILURE() << "a FIFO was read as a gains file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("found a FIFO"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(fifo.string()), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace quadtune
