@@ -1,7 +1,8 @@
 # core/: plant, motors, mixer, controllers, simulator. Depends on Eigen only; reads no files, prints nothing.
 add_library(quadtune_core STATIC
   airframe.cpp mixer.cpp plant.cpp plant_lanes.cpp control_common.cpp pid.cpp velocity_loop.cpp
-  cascade_controller.cpp cascade_lanes.cpp hsic.cpp dclipid_controller.cpp pid_controller.cpp simulator.cpp wind.cpp
+  cascade_controller.cpp cascade_paper_form.cpp cascade_px4_form.cpp cascade_ardupilot_form.cpp cascade_lanes.cpp
+  hsic.cpp dclipid_controller.cpp pid_controller.cpp simulator.cpp wind.cpp
   environment.cpp px4_form_controller.cpp ardupilot_form_controller.cpp controller_family.cpp)
 target_include_directories(quadtune_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadtune_core PUBLIC Eigen3::Eigen)

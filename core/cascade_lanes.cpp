@@ -182,14 +182,11 @@ void CascadeLanes::ParkLane(int lane) {
     alignas(32) double forward[kLanes], lateral[kLanes], vertical[kLanes], horizontal[kLanes];
     for (int v = 0; v < kLanes; ++v) {
       const double g = gravity_m_s2_[v];
-      const double tilt_cosine = std::max(e.cos_roll[v] * e.cos_pitch[v], 0.5);
-      thrust_N_[v] = std::clamp(mass_kg_[v] * (g + u[2][v]) / tilt_cosine, 0.0, max_thrust_N_[v]);
-      // TiltOfThrustAxis of (u_x, u_y, u_z + g).
-      const double sy = e.sin_yaw[v], cy = e.cos_yaw[v];
-      forward[v] = u[0][v] * cy + u[1][v] * sy;
-      lateral[v] = u[0][v] * sy - u[1][v] * cy;
-      vertical[v] = u[2][v] + g;
-      horizontal[v] = std::sqrt(forward[v] * forward[v] + vertical[v] * vertical[v]);
+      thrust_N_[v] = AltitudePriorityThrustN(mass_kg_[v], g, u[2][v], e.cos_roll[v], e.cos_pitch[v], max_thrust_N_[v]);
+      // TiltOfThrustAxis of (u_x, u_y, u_z + g); its atan2s below, on all lanes at once.
+      const ThrustAxisInYawFrame axis = ThrustAxisInYawFrameOf(u[0][v], u[1][v], u[2][v] + g, e.sin_yaw[v], e.cos_yaw[v]);
+      forward[v] = axis.forward, lateral[v] = axis.lateral, vertical[v] = axis.vertical;
+      horizontal[v] = axis.forward_vertical;
     }
     Atan2Lanes<kLanes>(forward, vertical, pitch_sp_rad_);
     Atan2Lanes<kLanes>(lateral, horizontal, roll_sp_rad_);
@@ -209,10 +206,10 @@ void CascadeLanes::ParkLane(int lane) {
   }
   for (int a = 0; a < 3; ++a) attitude_law_.Apply(a, error[a], euler_rate[a]);
   for (int v = 0; v < kLanes; ++v) {
-    const double roll_rate = euler_rate[0][v], pitch_rate = euler_rate[1][v], yaw_rate = euler_rate[2][v];
-    rate_sp_B_rad_s_[0][v] = roll_rate - e.sin_pitch[v] * yaw_rate;
-    rate_sp_B_rad_s_[1][v] = e.cos_roll[v] * pitch_rate + e.sin_roll[v] * e.cos_pitch[v] * yaw_rate;
-    rate_sp_B_rad_s_[2][v] = -e.sin_roll[v] * pitch_rate + e.cos_roll[v] * e.cos_pitch[v] * yaw_rate;
+    const BodyRateElements w = BodyRatesFromEulerRateElements(e.sin_roll[v], e.cos_roll[v], e.sin_pitch[v],
+                                                              e.cos_pitch[v], euler_rate[0][v], euler_rate[1][v],
+                                                              euler_rate[2][v]);
+    rate_sp_B_rad_s_[0][v] = w.p, rate_sp_B_rad_s_[1][v] = w.q, rate_sp_B_rad_s_[2][v] = w.r;
   }
 }
 
@@ -236,11 +233,10 @@ void CascadeLanes::ParkLane(int lane) {
     double net_speed = 0.0;
     for (int r = 0; r < 4; ++r) net_speed += spin_[r][v] * last_command_rad_s_[r][v];
     const double h = rotor_inertia_kg_m2_[v] * net_speed;
-    const double jx = inertia_kg_m2_[0][v], jy = inertia_kg_m2_[1][v], jz = inertia_kg_m2_[2][v];
-    const double p = s.rate_B_rad_s[0][v], q = s.rate_B_rad_s[1][v], r = s.rate_B_rad_s[2][v];
-    torque[0][v] = jx * u[0][v] - q * r * (jy - jz) + h * q;
-    torque[1][v] = jy * u[1][v] - r * p * (jz - jx) - h * p;
-    torque[2][v] = jz * u[2][v] - p * q * (jx - jy);
+    const TorqueElements t = TorqueFromAngularAccelerationElements(
+        inertia_kg_m2_[0][v], inertia_kg_m2_[1][v], inertia_kg_m2_[2][v], s.rate_B_rad_s[0][v], s.rate_B_rad_s[1][v],
+        s.rate_B_rad_s[2][v], u[0][v], u[1][v], u[2][v], h);
+    torque[0][v] = t.x, torque[1][v] = t.y, torque[2][v] = t.z;
     bool in_range = true;
     for (int i = 0; i < 4; ++i) {
       const double thrust_part = inverse_mixer_[0][i][v] * thrust_N_[v];

@@ -39,11 +39,9 @@ double WrapAngle(double angle_rad) {
 ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& u, const EulerAngles& attitude,
                                             const Airframe& airframe, double tilt_limit_rad) {
   const double g = airframe.gravity_m_s2;
-  const double max_thrust_N = airframe.MaxTotalThrust_N();
   ThrustAndTilt out;
-  // Altitude-priority thrust, paper Eq. 20 u1 with a guard against cos φ cos θ → 0 (A15).
-  const double tilt_cosine = std::max(attitude.cos_roll * attitude.cos_pitch, 0.5);
-  out.thrust_N = std::clamp(airframe.mass_kg * (g + u.z()) / tilt_cosine, 0.0, max_thrust_N);
+  out.thrust_N = AltitudePriorityThrustN(airframe.mass_kg, g, u.z(), attitude.cos_roll, attitude.cos_pitch,
+                                         airframe.MaxTotalThrust_N());
   const ThrustAndTilt tilt = TiltOfThrustAxis({u.x(), u.y(), u.z() + g}, attitude);
   out.pitch_sp_rad = std::clamp(tilt.pitch_sp_rad, -tilt_limit_rad, tilt_limit_rad);
   out.roll_sp_rad = std::clamp(tilt.roll_sp_rad, -tilt_limit_rad, tilt_limit_rad);
@@ -51,19 +49,18 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& u, const Eule
 }
 
 Eigen::Vector3d BodyRatesFromEulerRates(const EulerAngles& a, const Eigen::Vector3d& d) {
-  return {d.x() - a.sin_pitch * d.z(),                                   //
-          a.cos_roll * d.y() + a.sin_roll * a.cos_pitch * d.z(),        //
-          -a.sin_roll * d.y() + a.cos_roll * a.cos_pitch * d.z()};
+  const BodyRateElements w =
+      BodyRatesFromEulerRateElements(a.sin_roll, a.cos_roll, a.sin_pitch, a.cos_pitch, d.x(), d.y(), d.z());
+  return {w.p, w.q, w.r};
 }
 
 Eigen::Vector3d TorqueFromAngularAcceleration(const Eigen::Vector3d& u, const Eigen::Vector3d& w,
                                               double net_rotor_speed_rad_s, const Airframe& airframe) {
   const Eigen::Vector3d& J = airframe.inertia_kg_m2;
   const double h = airframe.rotor_inertia_kg_m2 * net_rotor_speed_rad_s;  // J_r·Ω_r
-  const double p = w.x(), q = w.y(), r = w.z();
-  return {J.x() * u.x() - q * r * (J.y() - J.z()) + h * q,  //
-          J.y() * u.y() - r * p * (J.z() - J.x()) - h * p,  //
-          J.z() * u.z() - p * q * (J.x() - J.y())};
+  const TorqueElements torque =
+      TorqueFromAngularAccelerationElements(J.x(), J.y(), J.z(), w.x(), w.y(), w.z(), u.x(), u.y(), u.z(), h);
+  return {torque.x, torque.y, torque.z};
 }
 
 double NetRotorSpeed(const Airframe& airframe, const Eigen::Vector4d& rotor_speed_rad_s) {

@@ -59,6 +59,58 @@ inline EulerSinCos EulerSinCosFromElements(const EulerRotationElements& r) {
 /// Wraps an angle to (−π, π].
 double WrapAngle(double angle_rad);
 
+// ---- The laws of the paper form, one element at a time ----
+// Each is written once here and used by the scalar controllers (below and core/*_controller.cpp) and, one lane
+// at a time, by core/cascade_lanes.cpp, so that the two stay the same law bit for bit (the operations and their
+// order are the law's; the lanes only loop over them).
+
+/// Altitude-priority collective thrust [N], paper Eq. 20 u1 with a guard against cos φ cos θ → 0 (A15):
+/// F = m (g + u_z) / max(cos φ cos θ, 0.5), limited to [0, F_max].
+inline double AltitudePriorityThrustN(double mass_kg, double gravity_m_s2, double acceleration_z_sp_m_s2,
+                                      double cos_roll, double cos_pitch, double max_thrust_N) {
+  const double tilt_cosine = std::max(cos_roll * cos_pitch, 0.5);
+  return std::clamp(mass_kg * (gravity_m_s2 + acceleration_z_sp_m_s2) / tilt_cosine, 0.0, max_thrust_N);
+}
+
+/// A world vector (x, y, z) in the yaw frame of heading ψ: forward along the heading, lateral to its right
+/// (the roll setpoint's sign), vertical, and the length of (forward, vertical) that roll's atan2 divides by.
+struct ThrustAxisInYawFrame {
+  double forward, lateral, vertical, forward_vertical;
+};
+inline ThrustAxisInYawFrame ThrustAxisInYawFrameOf(double x, double y, double z, double sin_yaw, double cos_yaw) {
+  ThrustAxisInYawFrame a;
+  a.forward = x * cos_yaw + y * sin_yaw;
+  a.lateral = x * sin_yaw - y * cos_yaw;
+  a.vertical = z;
+  a.forward_vertical = std::sqrt(a.forward * a.forward + a.vertical * a.vertical);
+  return a;
+}
+
+/// Body rates (p, q, r) from Euler-angle rates (φ̇, θ̇, ψ̇) at roll φ and pitch θ (docs/model.md §1.1).
+struct BodyRateElements {
+  double p, q, r;
+};
+inline BodyRateElements BodyRatesFromEulerRateElements(double sin_roll, double cos_roll, double sin_pitch,
+                                                       double cos_pitch, double roll_rate, double pitch_rate,
+                                                       double yaw_rate) {
+  return {roll_rate - sin_pitch * yaw_rate,                            //
+          cos_roll * pitch_rate + sin_roll * cos_pitch * yaw_rate,     //
+          -sin_roll * pitch_rate + cos_roll * cos_pitch * yaw_rate};
+}
+
+/// Corrected paper Eq. 20: the body torque [N m] that gives angular acceleration u under the rigid-body
+/// dynamics J ẇ = τ − w × J w − w × (0, 0, h) (docs/model.md §1.5), h = J_r Ω_r the rotors' net angular
+/// momentum; inertia J = diag(jx, jy, jz), body rates (p, q, r).
+struct TorqueElements {
+  double x, y, z;
+};
+inline TorqueElements TorqueFromAngularAccelerationElements(double jx, double jy, double jz, double p, double q,
+                                                            double r, double ux, double uy, double uz, double h) {
+  return {jx * ux - q * r * (jy - jz) + h * q,  //
+          jy * uy - r * p * (jz - jx) - h * p,  //
+          jz * uz - p * q * (jx - jy)};
+}
+
 /// Collective thrust and roll/pitch setpoints that realise a desired world acceleration (without
 /// gravity) u = (u_x, u_y, u_z) at yaw ψ (docs/controllers.md §2.4, exact inversion of R = Rz·Ry·Rx).
 struct ThrustAndTilt {
@@ -75,13 +127,11 @@ ThrustAndTilt ThrustAndTiltFromAcceleration(const Eigen::Vector3d& acceleration_
 /// roll = asin(lateral/|axis|) = atan2(lateral, |(forward, vertical)|).
 /// (Inline: it is on the paper form's hot path.)
 inline ThrustAndTilt TiltOfThrustAxis(const Eigen::Vector3d& axis_W, const EulerAngles& attitude) {
-  const double sy = attitude.sin_yaw, cy = attitude.cos_yaw;
-  // In the yaw frame the axis is (forward, lateral, vertical).
-  const double forward = axis_W.x() * cy + axis_W.y() * sy, lateral = axis_W.x() * sy - axis_W.y() * cy;
-  const double vertical = axis_W.z();
+  const ThrustAxisInYawFrame a = ThrustAxisInYawFrameOf(axis_W.x(), axis_W.y(), axis_W.z(), attitude.sin_yaw,
+                                                        attitude.cos_yaw);
   ThrustAndTilt out;
-  out.pitch_sp_rad = Atan2(forward, vertical);
-  out.roll_sp_rad = Atan2(lateral, std::sqrt(forward * forward + vertical * vertical));
+  out.pitch_sp_rad = Atan2(a.forward, a.vertical);
+  out.roll_sp_rad = Atan2(a.lateral, a.forward_vertical);
   return out;
 }
 

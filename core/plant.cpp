@@ -1,6 +1,5 @@
 #include "core/plant.hpp"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -55,6 +54,10 @@ Plant::Plant(const Airframe& airframe, double step_s)
   thrust_over_mass_ = airframe.thrust_coefficient_N_per_rad2_s2 / airframe.mass_kg;
   rotor_inertia_ = airframe.rotor_inertia_kg_m2;
   has_drag_ = airframe.aero.HasDrag();
+  const AeroModel& aero = airframe.aero;
+  drag_ = {.mass_kg = airframe.mass_kg, .linear_drag_xy_1_s = aero.linear_drag_xy_1_s,
+           .linear_drag_z_1_s = aero.linear_drag_z_1_s, .quadratic_drag_N_per_m2_s2 = aero.quadratic_drag_N_per_m2_s2,
+           .centre_offset_m = aero.centre_offset_m};
   inverse_four_hover_speed_ = 1.0 / (4.0 * airframe.HoverSpeed());
   ResetToHover(Eigen::Vector3d::Zero());
 }
@@ -72,73 +75,16 @@ void Plant::ResetToHover(const Eigen::Vector3d& position_W_m) {
   Reset(hover);
 }
 
-[[gnu::always_inline]] inline Plant::RotorForcing Plant::Forcing(const double* __restrict speed) const {
-  double speed_squared[4];
-  double sum_squared = 0.0, net_speed = 0.0, sum_speed = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    speed_squared[i] = speed[i] * speed[i];
-    sum_squared += speed_squared[i];
-    net_speed += spin_[i] * speed[i];
-    sum_speed += speed[i];
-  }
-  RotorForcing f;
-  f.specific_thrust_m_s2 = thrust_over_mass_ * sum_squared;
-  for (int k = 0; k < 3; ++k) {
-    const double* row = torque_from_speed_squared_[k];
-    f.torque_B_Nm[k] = row[0] * speed_squared[0] + row[1] * speed_squared[1] + row[2] * speed_squared[2] +
-                       row[3] * speed_squared[3] + disturbance_.torque_B_Nm[k];
-  }
-  f.rotor_momentum = rotor_inertia_ * net_speed;
-  f.rotor_drag_scale = sum_speed * inverse_four_hover_speed_;
-  return f;
+[[gnu::always_inline]] inline RotorForcing Plant::Forcing(const double (&speed_rad_s)[4]) const {
+  return RotorForcingOf(speed_rad_s, spin_, torque_from_speed_squared_, external_torque_B_Nm_, thrust_over_mass_,
+                        rotor_inertia_, inverse_four_hover_speed_);
 }
 
 // Inlined into Step(): called through memory, the stage arrays hit store-to-load forwarding stalls.
-[[gnu::always_inline]] inline void Plant::Derivative(const double* __restrict x, const RotorForcing& f, double* __restrict dx) const {
-  const double qw = x[6], qx = x[7], qy = x[8], qz = x[9];
-  const double p = x[10], q = x[11], r = x[12];
-
-  // Translation: gravity + thrust along the third column of R_WB(q) + external force.
-  const double a = f.specific_thrust_m_s2;
-  dx[0] = x[3];
-  dx[1] = x[4];
-  dx[2] = x[5];
-  dx[3] = a * 2.0 * (qx * qz + qw * qy) + external_acceleration_[0];
-  dx[4] = a * 2.0 * (qy * qz - qw * qx) + external_acceleration_[1];
-  dx[5] = a * (1.0 - 2.0 * (qx * qx + qy * qy)) + external_acceleration_[2] - airframe_.gravity_m_s2;
-
-  // q̇ = ½ q ⊗ (0, ω).
-  dx[6] = 0.5 * (-qx * p - qy * q - qz * r);
-  dx[7] = 0.5 * (qw * p + qy * r - qz * q);
-  dx[8] = 0.5 * (qw * q - qx * r + qz * p);
-  dx[9] = 0.5 * (qw * r + qx * q - qy * p);
-
-  // J ω̇ = τ − ω × (J ω) − ω × (J_r Ω_r e3) + τ_ext (τ_ext is inside the forcing).
-  const double jp = inertia_[0] * p, jq = inertia_[1] * q, jr = inertia_[2] * r;
-  const double h = f.rotor_momentum;
-  dx[10] = inverse_inertia_[0] * (f.torque_B_Nm[0] - (q * jr - r * jq) - h * q);
-  dx[11] = inverse_inertia_[1] * (f.torque_B_Nm[1] - (r * jp - p * jr) + h * p);
-  dx[12] = inverse_inertia_[2] * (f.torque_B_Nm[2] - (p * jq - q * jp));
-  if (has_drag_) AddDrag(x, f, dx);
-}
-
-void Plant::AddDrag(const double* x, const RotorForcing& f, double* dx) const {
-  const AeroModel& aero = airframe_.aero;
-  const double m = airframe_.mass_kg;
-  const Eigen::Vector4d q(x[6], x[7], x[8], x[9]);
-  const Eigen::Matrix3d R = RotationFromQuaternion(q);  // R_WB
-  const Eigen::Vector3d air_W = Eigen::Vector3d(x[3], x[4], x[5]) - disturbance_.wind_velocity_W_m_s;
-  const Eigen::Vector3d air_B = R.transpose() * air_W;
-  const double scale = -m * f.rotor_drag_scale;
-  Eigen::Vector3d force_B(scale * aero.linear_drag_xy_1_s * air_B.x(), scale * aero.linear_drag_xy_1_s * air_B.y(),
-                          scale * aero.linear_drag_z_1_s * air_B.z());
-  force_B -= aero.quadratic_drag_N_per_m2_s2 * air_W.norm() * air_B;
-  const Eigen::Vector3d force_W = R * force_B;
-  for (int i = 0; i < 3; ++i) dx[3 + i] += force_W[i] / m;
-  // Torque of the drag acting at (0, 0, d) in body axes: (0, 0, d) × F_B.
-  const double d = aero.centre_offset_m;
-  dx[10] += inverse_inertia_[0] * (-d * force_B.y());
-  dx[11] += inverse_inertia_[1] * (d * force_B.x());
+[[gnu::always_inline]] inline void Plant::Derivative(const double (&x)[13], const RotorForcing& f,
+                                                     double (&dx)[13]) const {
+  RigidBodyDerivative(x, f, external_acceleration_, airframe_.gravity_m_s2, inertia_, inverse_inertia_, dx);
+  if (has_drag_) AddDrag(x, f, drag_, wind_velocity_W_m_s_, inverse_inertia_, dx);
 }
 
 void Plant::Step(const Eigen::Vector4d& speed_command_rad_s, const Disturbance& disturbance) {
@@ -147,8 +93,11 @@ void Plant::Step(const Eigen::Vector4d& speed_command_rad_s, const Disturbance& 
   const double delay_fraction = motor_timing_.delay_fraction();
   const Eigen::Vector4d& newer = command_history_.Newer();
   const Eigen::Vector4d& older = delay_fraction > 0.0 ? command_history_.Older() : newer;
-  disturbance_ = disturbance;
-  for (int i = 0; i < 3; ++i) external_acceleration_[i] = disturbance.force_W_N[i] / airframe_.mass_kg;
+  for (int i = 0; i < 3; ++i) {
+    wind_velocity_W_m_s_[i] = disturbance.wind_velocity_W_m_s[i];
+    external_acceleration_[i] = disturbance.force_W_N[i] / airframe_.mass_kg;
+    external_torque_B_Nm_[i] = disturbance.torque_B_Nm[i];
+  }
 
   // Rotor speeds at the RK4 stage times t, t + h/2, t + h from the exact motor solution.
   double speed_start[4], speed_half[4], speed_end[4];

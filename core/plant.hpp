@@ -16,6 +16,7 @@
 
 #include "core/airframe.hpp"
 #include "core/mixer.hpp"
+#include "core/rigid_body.hpp"
 
 namespace quadtune {
 
@@ -156,18 +157,12 @@ class Plant {
   using Vector17 = Eigen::Matrix<double, 17, 1>;
 
  private:
-  /// What the rotors do to the rigid body at one instant: specific thrust, torque, J_r·Ω_r.
-  struct RotorForcing {
-    double specific_thrust_m_s2;
-    double torque_B_Nm[3];
-    double rotor_momentum;  // J_r·Ω_r [kg·m²/s]
-    double rotor_drag_scale;  // ΣΩ/(4 Ω_hover), for the linear rotor drag
-  };
-  [[nodiscard]] RotorForcing Forcing(const double* speed_rad_s) const;
-  /// dx = f(x) of the 13 rigid-body states (p, v, q, ω) under `forcing` (the hot path: plain arrays).
-  void Derivative(const double* x, const RotorForcing& forcing, double* dx) const;
-  /// Adds the drag of the airframe's AeroModel (wind of the current step) to dx.
-  void AddDrag(const double* x, const RotorForcing& forcing, double* dx) const;
+  /// The forcing of the rotors at `speed_rad_s` (core/rigid_body.hpp RotorForcingOf) with this airframe's
+  /// constants and the current step's external torque.
+  [[nodiscard]] RotorForcing Forcing(const double (&speed_rad_s)[4]) const;
+  /// dx = f(x) of the 13 rigid-body states (p, v, q, ω) under `forcing`, drag included when the airframe has it
+  /// (core/rigid_body.hpp; the hot path: plain arrays).
+  void Derivative(const double (&x)[13], const RotorForcing& forcing, double (&dx)[13]) const;
 
   const Airframe& airframe_;
   Mixer mixer_;
@@ -180,10 +175,13 @@ class Plant {
   double inertia_[3] = {}, inverse_inertia_[3] = {};
   double thrust_over_mass_ = 0.0;  // c_T / m
   double rotor_inertia_ = 0.0;
-  Disturbance disturbance_{};  // of the current step
-  double external_acceleration_[3] = {};
-  bool has_drag_ = false;
   double inverse_four_hover_speed_ = 0.0;
+  bool has_drag_ = false;
+  DragConstants drag_{};
+  // The disturbance of the current step.
+  double wind_velocity_W_m_s_[3] = {};
+  double external_acceleration_[3] = {};
+  double external_torque_B_Nm_[3] = {};
 
   PlantState state_;
   long steps_ = 0;

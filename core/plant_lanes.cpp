@@ -1,6 +1,6 @@
-// Every lane loop below repeats, per lane, the operations of Plant::Forcing, Derivative, AddDrag and
-// Step in their order (no reassociation: this file is compiled with -ffp-contract=off and without
-// FMA), so each lane is bit-identical to its Plant; core/CMakeLists.txt sets the flags.
+// Each lane applies the laws of core/rigid_body.hpp as Plant does, and the RK4 step of Plant::Step in its
+// order (no reassociation: this file is compiled with -ffp-contract=off and without FMA), so each lane is
+// bit-identical to its Plant; core/CMakeLists.txt sets the flags.
 #include "core/plant_lanes.hpp"
 
 #include <bit>
@@ -120,78 +120,61 @@ void PlantLanes::Step(const double (&speed_command_rad_s)[4][kLanes], const Dist
   IntegrateLanes(speed_start, speed_half, speed_end);
 }
 
+// The laws of core/rigid_body.hpp for each lane: its constants and state gathered from the [..][lane] arrays,
+// its results scattered back (the vectoriser keeps the lanes side by side).
 [[gnu::always_inline]] inline void PlantLanes::Forcing(const double (&speed)[4][kLanes], LaneForcing& f) const {
   for (int v = 0; v < kLanes; ++v) {
-    double speed_squared[4];
-    double sum_squared = 0.0, net_speed = 0.0, sum_speed = 0.0;
-    for (int i = 0; i < 4; ++i) {
-      speed_squared[i] = speed[i][v] * speed[i][v];
-      sum_squared += speed_squared[i];
-      net_speed += spin_[i][v] * speed[i][v];
-      sum_speed += speed[i][v];
-    }
-    f.specific_thrust_m_s2[v] = thrust_over_mass_[v] * sum_squared;
+    const double lane_speed[4] = {speed[0][v], speed[1][v], speed[2][v], speed[3][v]};
+    const double spin[4] = {spin_[0][v], spin_[1][v], spin_[2][v], spin_[3][v]};
+    double rows[3][4];
     for (int k = 0; k < 3; ++k) {
-      const double(&row)[4][kLanes] = torque_from_speed_squared_[k];
-      f.torque_B_Nm[k][v] = row[0][v] * speed_squared[0] + row[1][v] * speed_squared[1] +
-                            row[2][v] * speed_squared[2] + row[3][v] * speed_squared[3] + torque_B_Nm_[k][v];
+      for (int i = 0; i < 4; ++i) rows[k][i] = torque_from_speed_squared_[k][i][v];
     }
-    f.rotor_momentum[v] = rotor_inertia_[v] * net_speed;
-    f.rotor_drag_scale[v] = sum_speed * inverse_four_hover_speed_[v];
+    const double torque[3] = {torque_B_Nm_[0][v], torque_B_Nm_[1][v], torque_B_Nm_[2][v]};
+    const RotorForcing lane = RotorForcingOf(lane_speed, spin, rows, torque, thrust_over_mass_[v], rotor_inertia_[v],
+                                             inverse_four_hover_speed_[v]);
+    f.specific_thrust_m_s2[v] = lane.specific_thrust_m_s2;
+    for (int k = 0; k < 3; ++k) f.torque_B_Nm[k][v] = lane.torque_B_Nm[k];
+    f.rotor_momentum[v] = lane.rotor_momentum;
+    f.rotor_drag_scale[v] = lane.rotor_drag_scale;
   }
+}
+
+[[gnu::always_inline]] inline RotorForcing PlantLanes::LaneForcing::Lane(int v) const {
+  return {.specific_thrust_m_s2 = specific_thrust_m_s2[v],
+          .torque_B_Nm = {torque_B_Nm[0][v], torque_B_Nm[1][v], torque_B_Nm[2][v]},
+          .rotor_momentum = rotor_momentum[v],
+          .rotor_drag_scale = rotor_drag_scale[v]};
 }
 
 [[gnu::always_inline]] inline void PlantLanes::Derivative(const Lanes13& x, const LaneForcing& f, Lanes13& dx) const {
   for (int v = 0; v < kLanes; ++v) {
-    const double qw = x[6][v], qx = x[7][v], qy = x[8][v], qz = x[9][v];
-    const double p = x[10][v], q = x[11][v], r = x[12][v];
-    const double a = f.specific_thrust_m_s2[v];
-    dx[0][v] = x[3][v];
-    dx[1][v] = x[4][v];
-    dx[2][v] = x[5][v];
-    dx[3][v] = a * 2.0 * (qx * qz + qw * qy) + external_acceleration_[0][v];
-    dx[4][v] = a * 2.0 * (qy * qz - qw * qx) + external_acceleration_[1][v];
-    dx[5][v] = a * (1.0 - 2.0 * (qx * qx + qy * qy)) + external_acceleration_[2][v] - gravity_m_s2_[v];
-    dx[6][v] = 0.5 * (-qx * p - qy * q - qz * r);
-    dx[7][v] = 0.5 * (qw * p + qy * r - qz * q);
-    dx[8][v] = 0.5 * (qw * q - qx * r + qz * p);
-    dx[9][v] = 0.5 * (qw * r + qx * q - qy * p);
-    const double jp = inertia_[0][v] * p, jq = inertia_[1][v] * q, jr = inertia_[2][v] * r;
-    const double h = f.rotor_momentum[v];
-    dx[10][v] = inverse_inertia_[0][v] * (f.torque_B_Nm[0][v] - (q * jr - r * jq) - h * q);
-    dx[11][v] = inverse_inertia_[1][v] * (f.torque_B_Nm[1][v] - (r * jp - p * jr) + h * p);
-    dx[12][v] = inverse_inertia_[2][v] * (f.torque_B_Nm[2][v] - (p * jq - q * jp));
+    double lane_x[13], lane_dx[13];
+    for (int i = 0; i < 13; ++i) lane_x[i] = x[i][v];
+    const double external[3] = {external_acceleration_[0][v], external_acceleration_[1][v],
+                                external_acceleration_[2][v]};
+    const double inertia[3] = {inertia_[0][v], inertia_[1][v], inertia_[2][v]};
+    const double inverse_inertia[3] = {inverse_inertia_[0][v], inverse_inertia_[1][v], inverse_inertia_[2][v]};
+    RigidBodyDerivative(lane_x, f.Lane(v), external, gravity_m_s2_[v], inertia, inverse_inertia, lane_dx);
+    for (int i = 0; i < 13; ++i) dx[i][v] = lane_dx[i];
   }
   if (any_drag_) AddDrag(x, f, dx);
 }
 
 [[gnu::always_inline]] inline void PlantLanes::AddDrag(const Lanes13& x, const LaneForcing& f, Lanes13& dx) const {
   for (int v = 0; v < kLanes; ++v) {
-    // R_WB as RotationFromQuaternion builds it.
-    const double w = x[6][v], qx = x[7][v], qy = x[8][v], qz = x[9][v];
-    const double R[3][3] = {{1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - w * qz), 2.0 * (qx * qz + w * qy)},
-                            {2.0 * (qx * qy + w * qz), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - w * qx)},
-                            {2.0 * (qx * qz - w * qy), 2.0 * (qy * qz + w * qx), 1.0 - 2.0 * (qx * qx + qy * qy)}};
-    double air_W[3], air_B[3], force_B[3], force_W[3];
-    for (int i = 0; i < 3; ++i) air_W[i] = x[3 + i][v] - wind_velocity_W_m_s_[i][v];
-    for (int i = 0; i < 3; ++i) air_B[i] = R[0][i] * air_W[0] + R[1][i] * air_W[1] + R[2][i] * air_W[2];
-    const double m = mass_kg_[v];
-    const double scale = -m * f.rotor_drag_scale[v];
-    force_B[0] = scale * linear_drag_xy_1_s_[v] * air_B[0];
-    force_B[1] = scale * linear_drag_xy_1_s_[v] * air_B[1];
-    force_B[2] = scale * linear_drag_z_1_s_[v] * air_B[2];
-    const double air_speed = std::sqrt(air_W[0] * air_W[0] + air_W[1] * air_W[1] + air_W[2] * air_W[2]);
-    const double quadratic = quadratic_drag_N_per_m2_s2_[v] * air_speed;
-    for (int i = 0; i < 3; ++i) force_B[i] -= quadratic * air_B[i];
-    // R·F_B the way Eigen evaluates the 3×3 product in Plant::AddDrag: rows 0 and 1 as one packet
-    // ((a0 + a1) + a2), row 2 by its scalar reduction (a0 + (a1 + a2)).
-    for (int i = 0; i < 2; ++i) force_W[i] = R[i][0] * force_B[0] + R[i][1] * force_B[1] + R[i][2] * force_B[2];
-    force_W[2] = R[2][0] * force_B[0] + (R[2][1] * force_B[1] + R[2][2] * force_B[2]);
+    double lane_x[13], lane_dx[13];
+    for (int i = 0; i < 13; ++i) lane_x[i] = x[i][v], lane_dx[i] = dx[i][v];
+    const DragConstants drag{.mass_kg = mass_kg_[v], .linear_drag_xy_1_s = linear_drag_xy_1_s_[v],
+                             .linear_drag_z_1_s = linear_drag_z_1_s_[v],
+                             .quadratic_drag_N_per_m2_s2 = quadratic_drag_N_per_m2_s2_[v],
+                             .centre_offset_m = centre_offset_m_[v]};
+    const double wind[3] = {wind_velocity_W_m_s_[0][v], wind_velocity_W_m_s_[1][v], wind_velocity_W_m_s_[2][v]};
+    const double inverse_inertia[3] = {inverse_inertia_[0][v], inverse_inertia_[1][v], inverse_inertia_[2][v]};
+    quadtune::AddDrag(lane_x, f.Lane(v), drag, wind, inverse_inertia, lane_dx);
+    // Only the lanes with drag take it (a select, so that the other lanes' bits stay as they are).
     const std::uint64_t on = drag_mask_[v];
-    for (int i = 0; i < 3; ++i) dx[3 + i][v] = SelectBits(on, dx[3 + i][v] + force_W[i] / m, dx[3 + i][v]);
-    const double d = centre_offset_m_[v];
-    dx[10][v] = SelectBits(on, dx[10][v] + inverse_inertia_[0][v] * (-d * force_B[1]), dx[10][v]);
-    dx[11][v] = SelectBits(on, dx[11][v] + inverse_inertia_[1][v] * (d * force_B[0]), dx[11][v]);
+    for (const int i : {3, 4, 5, 10, 11}) dx[i][v] = SelectBits(on, lane_dx[i], dx[i][v]);
   }
 }
 

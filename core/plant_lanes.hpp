@@ -56,15 +56,16 @@ class PlantLanes {
 
  private:
   using Lanes13 = double[13][kLanes];  // the rigid-body states (p, v, q, ω) of every lane
-  /// As Plant::RotorForcing, per lane.
+  /// RotorForcing (core/rigid_body.hpp) of every lane.
   struct LaneForcing {
     alignas(32) double specific_thrust_m_s2[kLanes];
     alignas(32) double torque_B_Nm[3][kLanes];
     alignas(32) double rotor_momentum[kLanes];
     alignas(32) double rotor_drag_scale[kLanes];
+    [[nodiscard]] RotorForcing Lane(int lane) const;
   };
   void Forcing(const double (&speed_rad_s)[4][kLanes], LaneForcing& forcing) const;
-  /// As Plant::Derivative (with Plant::AddDrag in the lanes that have drag), every lane at once.
+  /// RigidBodyDerivative (with AddDrag in the lanes that have drag; core/rigid_body.hpp), every lane at once.
   void Derivative(const Lanes13& x, const LaneForcing& forcing, Lanes13& dx) const;
   void AddDrag(const Lanes13& x, const LaneForcing& forcing, Lanes13& dx) const;
   /// The rigid-body step of all lanes from the rotor speeds at the three stage times (the hot loops).
