@@ -109,8 +109,10 @@ static void thrust_and_tilt(dclipid_state_t *s, const dclipid_params_t *p, const
   s->roll_sp_rad = clamp_f(roll, -p->tilt_limit_rad, p->tilt_limit_rad);
 }
 
-/* Hsic::Update (core/hsic.cpp): characteristic state, then the incremental mode. */
-static float hsic_update(dclipid_hsic_state_t *s, const dclipid_params_t *p, int axis, float e) {
+/* HsicStep (core/hsic.hpp) in float: characteristic state, then the incremental mode. Written here once more
+ * because this file is the standalone C99 module firmware builds without quadtune; tests/firmware/
+ * dclipid_c_test.cpp pins it to HsicStep state by state. */
+float dclipid_hsic_update(dclipid_hsic_state_t *s, const dclipid_params_t *p, int axis, float e) {
   const float kp = p->hsic_kp[axis], ki = p->hsic_ki[axis], kd = p->hsic_kd[axis];
   const float dt = p->rate_dt_s;
   const float de = e - s->e1;
@@ -207,7 +209,7 @@ void dclipid_step(dclipid_state_t *s, const dclipid_params_t *p, const dclipid_i
     }
   }
   for (i = 0; i < 3; ++i) {
-    s->angular_acceleration_sp_B_rad_s2[i] = hsic_update(&s->hsic[i], p, i, s->rate_sp_B_rad_s[i] - w[i]);
+    s->angular_acceleration_sp_B_rad_s2[i] = dclipid_hsic_update(&s->hsic[i], p, i, s->rate_sp_B_rad_s[i] - w[i]);
   }
   ++s->tick;
   /* Actuation::Command: corrected Eq. 20 with the gyroscopic term of the last command, mixer inverse. */

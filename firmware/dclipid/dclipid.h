@@ -122,6 +122,10 @@ void dclipid_reset(dclipid_state_t *state, const dclipid_params_t *params);
 void dclipid_step(dclipid_state_t *state, const dclipid_params_t *params, const dclipid_input_t *input,
                   float rotor_speed_cmd_rad_s[4]);
 
+/* One step of one axis's HSIC rate rule (part of dclipid_step; public for tests and logging): the rate error e
+ * [rad/s] in, the angular-acceleration setpoint [rad/s^2] out; sets state->state to lambda 1..7. */
+float dclipid_hsic_update(dclipid_hsic_state_t *state, const dclipid_params_t *params, int axis, float e);
+
 /* The float inverse trigonometric functions the controller uses (see the top of this file). */
 float dclipid_atan2f(float y, float x);
 float dclipid_asinf(float s);

@@ -10,10 +10,12 @@
 // bound below, 2e-3 rad/s absolute (5e-6 of hover speed, ~70 ulps), leaves room for one HSIC rule
 // decision taken one sample apart (a slope sign at rounding level at an extremum), which moves u by
 // Ki·dt·e ≈ 1e-3 rad/s² and Ω by ~1e-3 rad/s.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -21,6 +23,7 @@
 #include "firmware/c_form.hpp"
 #include "io/gains_file.hpp"
 #include "core/dclipid_controller.hpp"
+#include "core/hsic.hpp"
 #include "core/simulator.hpp"
 #include "dclipid.h"
 #include "dclipid_module_example.h"
@@ -195,6 +198,43 @@ TEST(DclipidC, Atan2IsWithinAFewFloatUlpsOverAllQuadrants) {
   EXPECT_FLOAT_EQ(dclipid_atan2f(1.0f, 0.0f), static_cast<float>(M_PI / 2));
   EXPECT_FLOAT_EQ(dclipid_atan2f(0.0f, -1.0f), static_cast<float>(M_PI));
   EXPECT_FLOAT_EQ(dclipid_atan2f(-1.0f, -1.0f), static_cast<float>(-3.0 * M_PI / 4));
+}
+
+// The C module's HSIC rule (dclipid_hsic_update, float) against HsicStep (core/hsic.hpp, double), the rule the
+// C++ controllers and lanes fly, over a random walk of rate errors that reaches all seven states. The errors
+// are multiples of 1/64 rad/s below 16 and the bands 0.5 and 5 rad/s, so e, Δe, e·Δe and Δe·Δe(t−1) are exact
+// in float and double alike: every state decision must be the same, step by step. The outputs then differ by
+// float rounding only: ~10 operations per step at |u| <= 200 rad/s² (one float ulp 1.5e-5), accumulated over
+// the steps between two clamps at ±u_max (where both restart from the same value); 1e-3 rad/s² is ~70 ulps.
+TEST(DclipidC, TheHsicRuleIsHsicStepStateByStateForBothPresets) {
+  for (const HsicPreset preset : {HsicPreset::kCanonical, HsicPreset::kPaperLiteral}) {
+    const HsicParams cpp{.kp = 20.0, .ki = 2.0, .kd = 0.01, .k1 = 2.0, .k2 = 0.5, .error_small_rad_s = 0.5,
+                         .error_large_rad_s = 5.0, .output_limit_rad_s2 = 200.0, .preset = preset};
+    const double dt_s = 1e-3;
+    dclipid_params_t c{};
+    c.rate_dt_s = static_cast<float>(dt_s);
+    c.hsic_kp[0] = 20.0f, c.hsic_ki[0] = 2.0f, c.hsic_kd[0] = 0.01f, c.hsic_k1 = 2.0f, c.hsic_k2 = 0.5f;
+    c.hsic_error_small_rad_s = 0.5f, c.hsic_error_large_rad_s = 5.0f, c.hsic_output_limit_rad_s2 = 200.0f;
+    c.hsic_preset = preset == HsicPreset::kCanonical ? DCLIPID_PRESET_CANONICAL : DCLIPID_PRESET_PAPER_LITERAL;
+    dclipid_hsic_state_t c_state{};
+    double u = 0.0, e1 = 0.0, e2 = 0.0, de1 = 0.0, extremum = 0.0;
+    std::mt19937 random(7);
+    std::uniform_int_distribution<int> step(-40, 40);
+    int e_64ths = 0;
+    std::array<int, 7> seen{};
+    double worst_output_difference = 0.0;
+    for (int k = 0; k < 20000; ++k) {
+      if (k % 7 != 0) e_64ths = std::clamp(e_64ths + step(random), -1000, 1000);  // every 7th step: Δe = 0
+      const double e = e_64ths / 64.0;
+      const int lambda = HsicStep(cpp, dt_s, e, u, e1, e2, de1, extremum);
+      const float c_u = dclipid_hsic_update(&c_state, &c, 0, static_cast<float>(e));
+      ASSERT_EQ(c_state.state, lambda + 1) << "step " << k << ", e = " << e;
+      ++seen[static_cast<std::size_t>(lambda)];
+      worst_output_difference = std::max(worst_output_difference, std::abs(c_u - u));
+    }
+    EXPECT_LT(worst_output_difference, 1e-3);
+    for (int lambda = 0; lambda < 7; ++lambda) EXPECT_GT(seen[static_cast<std::size_t>(lambda)], 0) << "lambda" << lambda + 1;
+  }
 }
 
 TEST(DclipidC, ResetStartsInHover) {
