@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/format.hpp"
+#include "io/logs/csv_cells.hpp"
 #include "io/input_error.hpp"
 #include "io/log_motors.hpp"
 #include "io/logs/blackbox_csv.hpp"
@@ -59,76 +60,25 @@ struct Table {
   std::string text;  ///< the whole file (without a byte-order mark)
   std::vector<Row> rows;
 
-  /// Cell `column` of `row` ("" beyond the cells it has), trimmed and unquoted as SplitCells does.
+  /// Cell `column` of `row` ("" beyond the cells it has), trimmed and unquoted (CsvCellText).
   std::string CellText(const Row& row, std::size_t column) const;
 };
 
-std::string_view TrimView(std::string_view text) {
-  const std::size_t b = text.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const std::size_t e = text.find_last_not_of(" \t\r");
-  return text.substr(b, e - b + 1);
-}
-
-std::string Trim(std::string_view text) { return std::string(TrimView(text)); }
+std::string Trim(std::string_view text) { return std::string(TrimCsvBlanks(text)); }
 
 std::string Lower(std::string text) {
   for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return text;
 }
 
-// The cell of `line` that starts at `pos`, trimmed; `pos` moves past its comma (npos after the last
-// cell). A cell in double quotes may hold commas and "" for a quote (then it is built in `scratch`).
-std::string_view NextCell(std::string_view line, std::size_t& pos, std::string& scratch) {
-  const std::size_t start = pos;
-  const std::size_t first = line.find_first_not_of(" \t\r", start);
-  if (first == std::string_view::npos || line[first] != '"') {
-    const std::size_t comma = line.find(',', start);
-    pos = comma == std::string_view::npos ? std::string_view::npos : comma + 1;
-    return TrimView(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-  }
-  scratch.clear();
-  bool quoted = false;
-  for (std::size_t i = start; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        scratch += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        scratch += c;
-      }
-    } else if (c == '"' && TrimView(scratch).empty()) {
-      quoted = true;
-      scratch.clear();
-    } else if (c == ',') {
-      pos = i + 1;
-      return TrimView(scratch);
-    } else {
-      scratch += c;
-    }
-  }
-  pos = std::string_view::npos;
-  return TrimView(scratch);
-}
-
-// Cells of one CSV line.
-std::vector<std::string> SplitCells(std::string_view line) {
-  std::vector<std::string> cells;
-  std::string scratch;
-  for (std::size_t pos = 0; pos != std::string_view::npos;) cells.emplace_back(NextCell(line, pos, scratch));
-  return cells;
-}
-
 std::string Table::CellText(const Row& row, std::size_t column) const {
   const std::string_view line(text.data() + row.begin, row.end - row.begin);
-  std::string scratch;
-  std::size_t pos = 0;
-  for (std::size_t c = 0; c < column && pos != std::string_view::npos; ++c) (void)NextCell(line, pos, scratch);
-  if (pos == std::string_view::npos) return "";
-  return std::string(NextCell(line, pos, scratch));
+  std::string cell_text;
+  bool found = false;
+  (void)ForEachCsvCell(line, [&](const CsvCell& cell) {
+    if (cell.index == column) cell_text = CsvCellText(cell), found = true;
+  });
+  return found ? cell_text : std::string();
 }
 
 // "512 MiB", "97.66 KiB", "100 bytes".
@@ -171,14 +121,13 @@ Table ReadTable(const std::filesystem::path& path, std::size_t max_bytes) {
   table.text = ReadText(path, max_bytes);
   const std::string& text = table.text;
   if (text.starts_with("\xEF\xBB\xBF")) table.text.erase(0, 3);  // UTF-8 byte-order mark (Tyto exports)
-  std::string scratch;
   std::size_t pos = 0;
   for (int number = 1; pos < text.size() || pos == 0; ++number) {
     const std::size_t end = std::min(text.find('\n', pos), text.size());
     const std::string_view line(text.data() + pos, end - pos);
     const Row row{number, static_cast<std::uint32_t>(pos), static_cast<std::uint32_t>(end)};
     pos = end + 1;
-    const std::string_view trimmed = TrimView(line);
+    const std::string_view trimmed = TrimCsvBlanks(line);
     if (trimmed.empty() || trimmed.front() == '#') {
       if (pos > text.size()) break;
       continue;
@@ -191,21 +140,31 @@ Table ReadTable(const std::filesystem::path& path, std::size_t max_bytes) {
         throw MakeInputError(path, number, "", "a header line naming the columns, at most " + SizeText(kMaxHeaderBytes),
                              "a line of " + SizeText(line.size()) + " (" + Quoted(line) + ")");
       }
-      table.header = SplitCells(line);
+      bool bad_quote = false;
+      table.header = SplitCsvCells(line, &bad_quote);
+      if (bad_quote) {
+        throw MakeInputError(path, number, "", "a header with balanced quotes (\"a, b\" is one cell, \"\" a quote)",
+                             Quoted(line));
+      }
       table.header_line = number;
     } else {
       // Cells beyond the header's must be empty (a trailing comma); missing cells are empty.
-      std::size_t cell_pos = 0;
-      for (std::size_t c = 0; cell_pos != std::string_view::npos; ++c) {
-        const std::string_view cell = NextCell(line, cell_pos, scratch);
-        if (c < table.header.size() || cell.empty()) continue;
-        std::size_t count = c + 1;
-        std::string counting;  // `cell` may live in `scratch`
-        for (std::string_view::size_type more = cell_pos; more != std::string_view::npos; ++count) {
-          (void)NextCell(line, more, counting);
+      std::size_t first_extra = 0;
+      std::string extra_text;
+      const CsvLineSplit split = ForEachCsvCell(line, [&](const CsvCell& cell) {
+        if (cell.index >= table.header.size() && !cell.text.empty() && first_extra == 0) {
+          first_extra = cell.index + 1;
+          extra_text = CsvCellText(cell);
         }
+      });
+      if (split.bad_quote) {
+        throw MakeInputError(path, number, "", "cells with balanced quotes (\"a, b\" is one cell, \"\" a quote)",
+                             Quoted(line));
+      }
+      if (first_extra != 0) {
         throw MakeInputError(path, number, "", "at most " + std::to_string(table.header.size()) + " cells as in the header",
-                             std::to_string(count) + " (cell " + std::to_string(c + 1) + " is " + Quoted(cell) + ")");
+                             std::to_string(split.cells) + " (cell " + std::to_string(first_extra) + " is " +
+                                 Quoted(extra_text) + ")");
       }
       table.rows.push_back(row);
     }

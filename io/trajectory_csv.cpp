@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "io/logs/csv_cells.hpp"
 #include "io/input_error.hpp"
 #include "io/line_reader.hpp"
 #include "io/number_text.hpp"
@@ -35,26 +36,20 @@ void AppendAll(std::string& line, const Vector& v) {
 
 void AppendEmpty(std::string& line, int count) { line.append(static_cast<std::size_t>(count), ','); }
 
-std::string Trim(std::string_view text) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) text.remove_suffix(1);
-  return std::string(text);
-}
-
 struct Cell {
   std::string text;
   int column = 1;  // 1-based character column of the cell's start
 };
 
-std::vector<Cell> SplitCells(const std::string& line) {
+// The cells of a line with their columns (io/csv_cells); broken quoting is refused at the line.
+std::vector<Cell> SplitCells(const std::string& line, const std::filesystem::path& path, int number) {
   std::vector<Cell> cells;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    const std::size_t end = comma == std::string::npos ? line.size() : comma;
-    cells.push_back({Trim(std::string_view(line).substr(start, end - start)), static_cast<int>(start) + 1});
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+  const CsvLineSplit split = ForEachCsvCell(line, [&](const CsvCell& cell) {
+    cells.push_back({CsvCellText(cell), static_cast<int>(cell.start) + 1});
+  });
+  if (split.bad_quote) {
+    throw MakeInputError(path, number, "", "cells with balanced quotes (\"a, b\" is one cell, \"\" a quote)",
+                         Quoted(line, 60));
   }
   return cells;
 }
@@ -123,7 +118,7 @@ CommandLog ReadCommandCsv(const std::filesystem::path& path) {
   if (!GetLine(in, line, path, 1)) {
     throw MakeInputError(path, 1, "", "a header line naming t_s and cmd1_rad_s..cmd4_rad_s", "an empty file");
   }
-  const std::vector<Cell> header = SplitCells(line);
+  const std::vector<Cell> header = SplitCells(line, path, 1);
   const bool throttle =
       std::none_of(header.begin(), header.end(), [](const Cell& c) { return c.text == "cmd1_rad_s"; }) &&
       std::any_of(header.begin(), header.end(), [](const Cell& c) { return c.text == "thr1"; });
@@ -152,8 +147,8 @@ CommandLog ReadCommandCsv(const std::filesystem::path& path) {
   std::vector<double> times;
   std::vector<int> lines;
   for (int number = 2; GetLine(in, line, path, number); ++number) {
-    if (Trim(line).empty()) continue;
-    const std::vector<Cell> cells = SplitCells(line);
+    if (TrimCsvBlanks(line).empty()) continue;
+    const std::vector<Cell> cells = SplitCells(line, path, number);
     if (cells.size() != header.size()) {
       throw MakeInputError(path, number, "", std::to_string(header.size()) + " cells as in the header",
                            std::to_string(cells.size()));

@@ -21,6 +21,8 @@
 #include <set>
 #include <utility>
 
+#include "io/logs/csv_cells.hpp"
+
 #if defined(__SSE2__) && defined(__x86_64__)
 #define QUADTUNE_BLACKBOX_CSV_SSE2 1
 #include <emmintrin.h>
@@ -177,70 +179,6 @@ std::string_view Trim(std::string_view text) {
   while (!text.empty() && IsBlank(text.front())) text.remove_prefix(1);
   while (!text.empty() && IsBlank(text.back())) text.remove_suffix(1);
   return text;
-}
-
-struct CellSplit {
-  std::size_t cells = 0;
-  bool bad_quote = false;  ///< a quote left open, or text after a closing quote
-};
-
-/// Calls on_cell(index, text, quoted) for each comma-separated cell of `line` (RFC 4180 quoting: a
-/// quoted cell's text is between its quotes, "" inside still doubled). Blanks around cells are dropped
-/// (blackbox_decode separates with ", " and pads with "%3d"); a trailing comma gives a last empty cell.
-template <class OnCell>
-CellSplit ForEachCell(std::string_view line, OnCell&& on_cell) {
-  CellSplit split;
-  const std::size_t n = line.size();
-  std::size_t pos = 0;
-  for (;;) {
-    while (pos < n && IsBlank(line[pos])) ++pos;
-    std::string_view cell;
-    bool quoted = false;
-    if (pos < n && line[pos] == '"') {
-      quoted = true;
-      std::size_t close = pos + 1;
-      for (;;) {
-        close = line.find('"', close);
-        if (close == std::string_view::npos || close + 1 >= n || line[close + 1] != '"') break;
-        close += 2;
-      }
-      if (close == std::string_view::npos) {
-        split.bad_quote = true;
-        close = n;
-      }
-      cell = line.substr(pos + 1, close - pos - 1);
-      pos = std::min(close + 1, n);
-      while (pos < n && IsBlank(line[pos])) ++pos;
-      if (pos < n && line[pos] != ',') {
-        split.bad_quote = true;
-        pos = std::min(line.find(',', pos), n);
-      }
-    } else {
-      const std::size_t comma = std::min(line.find(',', pos), n);
-      cell = Trim(line.substr(pos, comma - pos));
-      pos = comma;
-    }
-    on_cell(split.cells, cell, quoted);
-    ++split.cells;
-    if (pos >= n) break;
-    ++pos;  // past the comma
-  }
-  return split;
-}
-
-/// The cells of a header-like line, unquoted ("" → ").
-std::vector<std::string> SplitHeaderCells(std::string_view line, bool* bad_quote = nullptr) {
-  std::vector<std::string> cells;
-  const CellSplit split = ForEachCell(line, [&](std::size_t, std::string_view cell, bool quoted) {
-    std::string text;
-    for (std::size_t i = 0; i < cell.size(); ++i) {
-      text += cell[i];
-      if (quoted && cell[i] == '"' && i + 1 < cell.size() && cell[i + 1] == '"') ++i;
-    }
-    cells.push_back(std::string(Trim(text)));
-  });
-  if (bad_quote != nullptr) *bad_quote = split.bad_quote;
-  return cells;
 }
 
 /// A plain decimal `[-+]digits[.digits]` of at most 15 digits starting at p: its value in `out` and the
@@ -699,7 +637,7 @@ class BlackboxCsvParser {
         continue;
       }
       bool bad_quote = false;
-      std::vector<std::string> cells = SplitHeaderCells(line.text, &bad_quote);
+      std::vector<std::string> cells = SplitCsvCells(line.text, &bad_quote);
       if (bad_quote) Fail(file_name_, line.number, "a header of comma-separated names", Quoted(line.text));
       if (HasTimeColumn(cells)) {
         header_ = HeaderFromCells(std::move(cells), line.number, file_name_, ReadLimits{});
@@ -870,8 +808,8 @@ class BlackboxCsvParser {
   }
 
   std::size_t ParseQuotedRow(const Line& line, RowOut values) {
-    const CellSplit split = ForEachCell(line.text, [&](std::size_t i, std::string_view cell, bool) {
-      StoreCell(line.number, i, cell, values);
+    const CsvLineSplit split = ForEachCsvCell(line.text, [&](const CsvCell& cell) {
+      StoreCell(line.number, cell.index, cell.text, values);
     });
     if (split.bad_quote) Fail(file_name_, line.number, "cells with balanced quotes", Quoted(line.text));
     return split.cells;
@@ -1239,7 +1177,7 @@ bool LooksLikeBlackboxCsv(std::string_view first_line) {
   const std::size_t line_end = first_line.find_first_of("\r\n");
   if (line_end != std::string_view::npos) first_line = first_line.substr(0, line_end);
   if (first_line.substr(0, 18) == "H Product:Blackbox") return true;
-  const std::vector<std::string> cells = SplitHeaderCells(first_line);
+  const std::vector<std::string> cells = SplitCsvCells(first_line);
   if (cells.size() == 2 && cells[0] == "Product" && cells[1].find("Blackbox") != std::string::npos) return true;
   bool loop_iteration = false, blackbox_time = false, extract_time = false, motor = false;
   for (const std::string& cell : cells) {

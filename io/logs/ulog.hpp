@@ -1,6 +1,6 @@
 // PX4 ULog reader: the summary of a log and any one topic as columns of doubles (flight_log.hpp).
 // Format: PX4 "ULog File Format" (PX4-Autopilot docs/en/dev_log/ulog_file_format.md, the page
-// docs.px4.io/main/en/dev_log/ulog_file_format; summary in shared/design/ECOSYSTEM.md section 4).
+// docs.px4.io/main/en/dev_log/ulog_file_format; summary in docs/logs.md).
 //
 // What the reader makes of the format (the figures match pyulog's where pyulog has one):
 //   * Header: the 7-byte magic, the version byte (any version is read; one above 1 adds a warning)

@@ -137,8 +137,8 @@ TEST(AirframeFile, NegativeMass) {
   EXPECT_EQ(LoadError(dir, text), At(dir, text, "mass_kg") + "mass_kg: expected a positive mass, found -1.5");
 }
 
-// An absurd value is refused by its own key and line (mass 1e308 used to be blamed on the motor's
-// maximum speed, line 37; a 1e308 s motor time constant was accepted).
+// An absurd value is refused by its own key and line, not by a key computed from it (the motor's maximum
+// speed, from the mass) or not at all (a 1e308 s motor time constant).
 TEST(AirframeFile, AbsurdMassAndMotorLagAreRefusedByName) {
   ScratchDir dir;
   const std::string heavy = Replace(kValid, "mass_kg: 1.5", "mass_kg: 1e308");

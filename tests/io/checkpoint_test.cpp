@@ -90,7 +90,7 @@ TEST(Checkpoint, AnExtraColumnIsNamed) {  // the headers are long: the first dif
 }
 
 // A directory or a file whose line ends an editor changed is said to be that, not "a checkpoint of
-// other inputs" or "found ''" (issue 13 item 11).
+// other inputs" or "found ''".
 TEST(Checkpoint, ResumeNamesADirectoryAndCrlfLineEnds) {
   ScratchDir dir;
   std::filesystem::create_directories(dir / "folder.csv");

@@ -1,6 +1,6 @@
 // Lines with a cap (io/line_reader.hpp): std::getline's results on ordinary text, and a clear InputError
 // from every reader built on it when a stream of zeros (as /dev/zero gives, but of bounded size) has no
-// line break: they used to read on until std::bad_alloc.
+// line break, instead of reading on until std::bad_alloc.
 #include "io/line_reader.hpp"
 
 #include <functional>
@@ -35,8 +35,8 @@ TEST(LineReader, GivesWhatStdGetlineGives) {
   }
 }
 
-// A UTF-8 byte-order mark (Excel's CSV UTF-8) used to become part of the first header or parameter name
-// ("expected a column named t_s, found the header '\xEF\xBB\xBFt_s,…'"; issue 13 item 11).
+// A UTF-8 byte-order mark (Excel's CSV UTF-8) is dropped: kept, it would become part of the first header or
+// parameter name ("expected a column named t_s, found the header '\xEF\xBB\xBFt_s,…'").
 TEST(LineReader, TheFirstLineLosesAByteOrderMark) {
   std::istringstream in("\xEF\xBB\xBF" "t_s,x\n\xEF\xBB\xBF" "kept\n");
   std::string line;

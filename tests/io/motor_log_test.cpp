@@ -302,12 +302,19 @@ TEST(MotorLog, QuotedCellsAsBefore) {
   ScratchDir dir;
   const auto path = WriteFile(dir / "q.csv", "\"t\",\"a, \"\"u\"\"\", w \n"
                                               "0, \" 0.5 \" ,100\n"
-                                              "0.01,\"0.5\",\"2\"00\n"
+                                              "0.01,\"0.5\",\"200\"\n"
                                               "0.02,0.5\n"
                                               "0.03,0.5,300,\n");
   const MotorLog log = ReadMotorLog(path, Mapped("t", "a, \"u\"", "w"));
   ASSERT_EQ(log.channels.size(), 1u);
   EXPECT_EQ(log.rows, 4);
+  // Text after a closing quote, or a quote left open, is broken quoting: refused at its line, not guessed.
+  const auto after = WriteFile(dir / "a.csv", "t,u,w\n0,0.5,\"2\"00\n");
+  EXPECT_EQ(ErrorOf(after, Mapped("t", "u", "w")),
+            "input: " + after.string() + ":2: expected cells with balanced quotes (\"a, b\" is one cell, \"\" a quote), "
+            "found '0,0.5,\"2\"00'");
+  const auto open = WriteFile(dir / "o.csv", "\"t,u,w\n0,0.5,1\n");
+  EXPECT_NE(ErrorOf(open, Mapped("t", "u", "w")).find(":1: expected a header with balanced quotes"), std::string::npos);
   EXPECT_EQ(log.command_columns, std::vector<std::string>{"a, \"u\""});
   const auto bad = WriteFile(dir / "r.csv", "t,u,w\n0,0.5,1\"0\n0.01,0.5,100\n");
   EXPECT_EQ(ErrorOf(bad, Mapped("t", "u", "w")),
