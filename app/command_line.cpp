@@ -54,4 +54,8 @@ std::string TypedCommand(const std::string& command, const std::vector<std::stri
   return line;
 }
 
+std::string AbsolutePathText(const std::filesystem::path& path) {
+  return std::filesystem::absolute(path).lexically_normal().string();
+}
+
 }  // namespace quadtune::app

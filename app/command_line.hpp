@@ -1,6 +1,7 @@
 // The command-line parsing every subcommand shares (Boost.Program_options).
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -21,5 +22,8 @@ std::optional<boost::program_options::variables_map> ParseCommandLine(
 /// The command as typed, for reports and manifests: "quadtune <command> <args…>", each argument quoted for a
 /// POSIX shell when it needs it.
 std::string TypedCommand(const std::string& command, const std::vector<std::string>& args);
+
+/// A path as reports, manifests and JSON name it: absolute and lexically normal.
+std::string AbsolutePathText(const std::filesystem::path& path);
 
 }  // namespace quadtune::app

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "app/command_line.hpp"
+#include "app/progress_line.hpp"
 #include "report/html_pages.hpp"
 #include "app/cli.hpp"
 #include "study/claims.hpp"
@@ -95,33 +96,6 @@ class Text {
  private:
   std::ostream& out_;
   std::string all_;
-};
-
-// A progress line on a terminal (stderr only), quiet otherwise.
-class Progress {
- public:
-  Progress(std::ostream& err, bool enabled) : err_(err), enabled_(enabled) {}
-  void Update(const std::string& family, const TuneProgress& p) {
-    if (!enabled_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(200) && p.evaluations != p.max_evaluations) return;
-    last_ = now;
-    char line[160];
-    std::snprintf(line, sizeof line, "\rtuning %-8s %-6s %5d/%-5d evaluations  best %-12.6g", family.c_str(), p.stage,
-                  p.evaluations, p.max_evaluations, p.best_cost);
-    err_ << line << std::flush;
-    drawn_ = true;
-  }
-  void Finish() {
-    if (drawn_) err_ << "\n";
-    drawn_ = false;
-  }
-
- private:
-  std::ostream& err_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point last_{};
 };
 
 struct Settings {
@@ -214,8 +188,6 @@ std::vector<ControllerEntry> LoadControllers(const ProblemFile& file) {
   }
   return controllers;
 }
-
-std::string Absolute(const std::filesystem::path& p) { return std::filesystem::absolute(p).lexically_normal().string(); }
 
 // Rows won per family key ("dclipid", …) in the primary set ("best" column), ties counted apart.
 std::map<std::string, int> Wins(const std::vector<Table>& tables) {
@@ -339,11 +311,12 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
          << (s.tuner.run_local ? s.tuner.local.algorithm + " " + std::to_string(s.tuner.local.max_evaluations) : "")
          << " evaluations, seed " << s.tuner.global.seed << ", " << s.tuner.threads << " thread(s) per evaluation\n";
     text.Flush();
-    Progress progress(err, ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf());
+    const bool show_progress = ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
     std::vector<ControllerEntry> tuned_controllers;
     for (const ControllerEntry& c : bundled_controllers) {
       TunerOptions options = s.tuner;
-      options.progress = [&](const TuneProgress& p) { progress.Update(c.family, p); };
+      SearchProgressLine progress(err, show_progress, options, "tuning " + c.family + ":");
+      options.progress = [&](const TuneProgress& p) { progress.Update(p); };
       FamilyTuning t;
       try {
         t = TuneFamily(problem, c.params, options, s.all_parameters);
@@ -477,8 +450,8 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
     JsonWriter j(json_text);
     j.BeginDocument("compare").BoolField("quick", s.quick).BoolField("tuned", s.tune);
     j.BoolField("all_parameters", s.all_parameters);
-    j.Key("problem").BeginObject().Field("name", problem.name).Field("file", Absolute(file.path)).EndObject();
-    j.Key("airframe").BeginObject().Field("name", airframe.name).Field("file", Absolute(file.airframe_path)).EndObject();
+    j.Key("problem").BeginObject().Field("name", problem.name).Field("file", AbsolutePathText(file.path)).EndObject();
+    j.Key("airframe").BeginObject().Field("name", airframe.name).Field("file", AbsolutePathText(file.airframe_path)).EndObject();
     j.Key("controllers").BeginArray();
     for (const ControllerEntry& c : bundled_controllers) {
       j.BeginObject().Field("family", c.family).Field("gains_file", c.gains_file).EndObject();

@@ -515,8 +515,11 @@ int RunIdentify(const std::vector<std::string>& args, std::ostream& out, std::os
   } else {
     throw UsageError("--loss: expected huber|cauchy|none, found " + Quoted(loss));
   }
-  std::string invalid;
-  if (!options.IsValid(&invalid)) throw UsageError("--step-threshold/--max-delay: " + invalid);
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--step-threshold/--max-delay: ") + e.what());
+  }
   if (vm["no-plots"].as<bool>() && !vm.count("out")) throw UsageError("--no-plots: expected --out beside it");
 
   // Outputs are reserved before any work (an existing file without --force fails now).

@@ -384,8 +384,11 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
   options.start_s = OptionalDouble(vm, "start", options.start_s);
   options.end_s = OptionalDouble(vm, "end", options.end_s);
   options.shared_thrust = !vm["per-rotor-thrust"].as<bool>();
-  std::string invalid;
-  if (!options.IsValid(&invalid)) throw UsageError("--start/--end: " + invalid);
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--start/--end: ") + e.what());
+  }
   ReplayOptions replay_options;
   replay_options.start_s = OptionalDouble(vm, "replay-start", options.start_s);
   replay_options.end_s = OptionalDouble(vm, "replay-end", options.end_s);

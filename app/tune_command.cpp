@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "app/command_line.hpp"
+#include "app/progress_line.hpp"
 #include "io/checkpoint.hpp"
 #include "app/cli.hpp"
 #include "core/format.hpp"
@@ -41,8 +42,6 @@ namespace po = boost::program_options;
 
 namespace quadtune::app {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // The one piece of process-wide state of the front end: a signal handler can reach nothing else.
 std::atomic<bool> g_stop_requested{false};
@@ -221,64 +220,6 @@ void CheckOutDir(const std::filesystem::path& dir, bool force, bool resume) {
   }
 }
 
-// ---- progress on a terminal ----
-
-std::string Duration(double seconds) {
-  char buffer[32];
-  if (seconds < 60.0) {
-    std::snprintf(buffer, sizeof buffer, "%.0f s", seconds);
-  } else {
-    const long s = std::lround(seconds);
-    std::snprintf(buffer, sizeof buffer, "%ld:%02ld min", s / 60, s % 60);
-  }
-  return buffer;
-}
-
-class ProgressLine {
- public:
-  ProgressLine(std::ostream& err, bool enabled, const TunerOptions& o)
-      : err_(err), enabled_(enabled), options_(o),
-        planned_(1 + (o.run_global ? o.global.max_evaluations : 0) + (o.run_local ? o.local.max_evaluations : 0)) {}
-
-  void Update(const TuneProgress& p) {
-    if (!enabled_) return;
-    const bool local = std::string_view(p.stage) == "local";
-    if (local && !in_local_) in_local_ = true, global_done_ = last_global_;
-    if (!local) last_global_ = p.evaluations;
-    const Clock::time_point now = Clock::now();
-    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(200) && p.evaluations != p.max_evaluations) return;
-    last_draw_ = now;
-    const int done = 1 + (in_local_ ? global_done_ : 0) + p.evaluations;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double remaining = done > 0 ? std::max(0, planned_ - done) * elapsed / done : 0.0;
-    char line[256];
-    std::snprintf(line, sizeof line, "%s %s  %d/%d evaluations  best %.6g  %s elapsed, ~%s left%s", p.stage,
-                  (local ? options_.local : options_.global).algorithm.c_str(), p.evaluations, p.max_evaluations,
-                  p.best_cost, Duration(elapsed).c_str(), Duration(remaining).c_str(),
-                  g_stop_requested.load() ? "  (stopping)" : "");
-    std::string text = line;
-    const std::size_t width = text.size();
-    if (text.size() < width_) text.append(width_ - text.size(), ' ');
-    width_ = width;
-    err_ << "\r" << text << std::flush;
-    drawn_ = true;
-  }
-  void Finish() {
-    if (drawn_) err_ << "\n";
-    drawn_ = false;
-  }
-
- private:
-  std::ostream& err_;
-  bool enabled_;
-  const TunerOptions& options_;
-  int planned_;
-  Clock::time_point start_ = Clock::now(), last_draw_{};
-  bool in_local_ = false, drawn_ = false;
-  int global_done_ = 0, last_global_ = 0;
-  std::size_t width_ = 0;
-};
-
 // ---- before/after runs on the nominal airframe ----
 
 struct Recorder {
@@ -316,7 +257,7 @@ std::string StageText(const TunerOptions& o) {
 
 std::string RepeatCommand(const po::variables_map& vm, const std::filesystem::path& problem,
                           const std::filesystem::path& out_dir) {
-  std::string line = "quadtune tune --problem " + ShellQuoted(std::filesystem::absolute(problem).lexically_normal().string());
+  std::string line = "quadtune tune --problem " + ShellQuoted(AbsolutePathText(problem));
   if (vm.count("budget")) line += " --budget " + std::to_string(vm["budget"].as<long long>());
   if (vm.count("seed")) line += " --seed " + std::to_string(vm["seed"].as<long long>());
   if (vm.count("threads")) line += " --threads " + std::to_string(vm["threads"].as<int>());
@@ -335,7 +276,6 @@ std::string MarginManifest(const MarginCheck& check) {
   return text;
 }
 
-std::string Absolute(const std::filesystem::path& p) { return std::filesystem::absolute(p).lexically_normal().string(); }
 
 // ---- the steps of a run ----
 
@@ -388,9 +328,9 @@ TuneRun ReadTuneRun(const po::variables_map& vm) {
 }
 
 std::vector<ManifestFile> InputFiles(const ProblemFile& file) {
-  return {{"problem", Absolute(file.path), FileSha256Hex(file.path)},
-          {"airframe", Absolute(file.airframe_path), FileSha256Hex(file.airframe_path)},
-          {"gains", Absolute(file.gains_path), FileSha256Hex(file.gains_path)}};
+  return {{"problem", AbsolutePathText(file.path), FileSha256Hex(file.path)},
+          {"airframe", AbsolutePathText(file.airframe_path), FileSha256Hex(file.airframe_path)},
+          {"gains", AbsolutePathText(file.gains_path), FileSha256Hex(file.gains_path)}};
 }
 
 // The firmware changes the search without changing an input file (--firmware): part of what a stored
@@ -452,8 +392,8 @@ SearchOutcome RunSearch(const Objective& objective, TunerOptions options, Checkp
       g_stop_requested.store(true);  // a run that cannot be checkpointed stops
     }
   };
-  ProgressLine progress(err, show_progress, options);
-  options.progress = [&](const TuneProgress& p) { progress.Update(p); };
+  SearchProgressLine progress(err, show_progress, options);
+  options.progress = [&](const TuneProgress& p) { progress.Update(p, g_stop_requested.load()); };
   options.stop = &g_stop_requested;
   SearchOutcome outcome;
   outcome.resumed_evaluations = checkpoint.resumed();
