@@ -132,7 +132,8 @@ double Objective::RunCostOf(const Scenario& scenario, const ScenarioFigures& f, 
 
 RunCost Objective::CostOfRun(std::size_t term_index, std::size_t k, const ScenarioFigures& f) const {
   const ScenarioTerm& term = problem_.scenarios[term_index];
-  RunCost run{term.scenario.name, static_cast<int>(k), 0.0, 0.0, 0.0, true};
+  RunCost run{.scenario = term.scenario.name, .spread_index = static_cast<int>(k), .cost = 0.0,
+              .overshoot_percent = 0.0, .saturated_fraction = 0.0, .diverged = true};
   run.cost = term.weight * RunCostOf(term.scenario, f, problem_.limits);
   run.diverged = f.result.diverged();
   run.saturated_fraction = f.saturated_fraction;
@@ -146,7 +147,9 @@ RunCost Objective::CostOfRun(std::size_t term_index, std::size_t k, const Scenar
 
 RunCost Objective::Fly(const ControllerParams* params, std::size_t term_index, std::size_t k) const noexcept {
   const ScenarioTerm& term = problem_.scenarios[term_index];
-  RunCost crash{term.scenario.name, static_cast<int>(k), term.weight * 2.0 * kDivergencePenalty, 0.0, 0.0, true};
+  RunCost crash{.scenario = term.scenario.name, .spread_index = static_cast<int>(k),
+                .cost = term.weight * 2.0 * kDivergencePenalty, .overshoot_percent = 0.0, .saturated_fraction = 0.0,
+                .diverged = true};
   if (params == nullptr) return crash;  // a vector the controller cannot take ranks as the worst crash
   try {
     return CostOfRun(term_index, k,

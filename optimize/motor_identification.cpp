@@ -524,8 +524,11 @@ GlobalThrottleMap LineThroughMaps(const std::vector<LocalThrottleMap>& maps) {
 MotorIdentificationSummary IdentifyMotor(const std::vector<MotorChannel>& channels,
                                          const MotorIdentificationOptions& options) {
   const Clock::time_point start = Clock::now();
-  std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("motor identification options: " + error);
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("motor identification options: ") + e.what());
+  }
   MotorIdentificationSummary out;
   std::vector<MotorStep> steps = DetectMotorSteps(channels, options.steps);
   if (steps.size() < 2) {

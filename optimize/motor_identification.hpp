@@ -47,7 +47,8 @@ struct MotorIdentificationOptions {
   /// (unmodelled dynamics make real residuals correlated; white-noise intervals would be too narrow).
   bool correct_for_correlation = true;
 
-  [[nodiscard]] bool IsValid(std::string* error) const;
+  /// Throws std::invalid_argument naming the option when a value is out of range (steps' options too).
+  void Validate() const;
 };
 
 /// A fitted value with its standard error and 95 % interval (Student t over the residual degrees of

@@ -50,21 +50,17 @@ std::string SpreadText(const StepSpread& s) {
 
 }  // namespace
 
-bool MotorIdentificationOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!steps.IsValid(error)) return false;
-  if (!(loss_scale_sigmas > 0.0)) return fail("loss_scale_sigmas: expected a value > 0");
+void MotorIdentificationOptions::Validate() const {
+  auto fail = [](const char* what) { throw std::invalid_argument(what); };
+  steps.Validate();
+  if (!(loss_scale_sigmas > 0.0)) fail("loss_scale_sigmas: expected a value > 0");
   if (!(time_constant_min_s > 0.0 && time_constant_max_s > time_constant_min_s)) {
-    return fail("time_constant_min_s/max_s: expected 0 < min < max");
+    fail("time_constant_min_s/max_s: expected 0 < min < max");
   }
-  if (!(delay_max_s > 0.0 && delay_max_s <= 1.0)) return fail("delay_max_s: expected a value in (0, 1] s");
-  if (grid_time_constants < 2 || grid_delays < 2) return fail("grid sizes: expected at least 2 nodes");
-  if (max_iterations < 1) return fail("max_iterations: expected at least 1");
-  if (!(function_tolerance > 0.0) || !(parameter_tolerance > 0.0)) return fail("tolerances: expected values > 0");
-  return true;
+  if (!(delay_max_s > 0.0 && delay_max_s <= 1.0)) fail("delay_max_s: expected a value in (0, 1] s");
+  if (grid_time_constants < 2 || grid_delays < 2) fail("grid sizes: expected at least 2 nodes");
+  if (max_iterations < 1) fail("max_iterations: expected at least 1");
+  if (!(function_tolerance > 0.0) || !(parameter_tolerance > 0.0)) fail("tolerances: expected values > 0");
 }
 
 double StudentT95(int dof) {

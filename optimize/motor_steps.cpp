@@ -142,20 +142,16 @@ void MotorChannel::Validate() const {
   }
 }
 
-bool MotorStepOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(step_threshold > 0.0 && step_threshold < 1.0)) return fail("step_threshold: expected a value in (0, 1)");
-  if (!(merge_window_s >= 0.0)) return fail("merge_window_s: expected a value >= 0");
-  if (!(pre_window_s > 0.0) || !(post_window_s > 0.0)) return fail("pre/post_window_s: expected values > 0");
-  if (!(gap_factor > 1.0)) return fail("gap_factor: expected a value > 1");
-  if (!(response_window_s > 0.0)) return fail("response_window_s: expected a value > 0");
-  if (min_samples < 5) return fail("min_samples: expected at least 5");
-  if (!(min_signal_to_noise >= 0.0)) return fail("min_signal_to_noise: expected a value >= 0");
-  if (!(min_after_step_s >= 0.0)) return fail("min_after_step_s: expected a value >= 0");
-  return true;
+void MotorStepOptions::Validate() const {
+  auto fail = [](const char* what) { throw std::invalid_argument(what); };
+  if (!(step_threshold > 0.0 && step_threshold < 1.0)) fail("step_threshold: expected a value in (0, 1)");
+  if (!(merge_window_s >= 0.0)) fail("merge_window_s: expected a value >= 0");
+  if (!(pre_window_s > 0.0) || !(post_window_s > 0.0)) fail("pre/post_window_s: expected values > 0");
+  if (!(gap_factor > 1.0)) fail("gap_factor: expected a value > 1");
+  if (!(response_window_s > 0.0)) fail("response_window_s: expected a value > 0");
+  if (min_samples < 5) fail("min_samples: expected at least 5");
+  if (!(min_signal_to_noise >= 0.0)) fail("min_signal_to_noise: expected a value >= 0");
+  if (!(min_after_step_s >= 0.0)) fail("min_after_step_s: expected a value >= 0");
 }
 
 const char* StepFlagText(StepFlag flag) {

@@ -48,8 +48,8 @@ struct MotorStepOptions {
   double min_after_step_s = 0.1;
   double min_signal_to_noise = 5.0;  ///< speed change below this × the noise: no visible response
 
-  /// false with a message naming the option when a value is out of range.
-  [[nodiscard]] bool IsValid(std::string* error) const;
+  /// Throws std::invalid_argument naming the option when a value is out of range.
+  void Validate() const;
 };
 
 /// Reasons a step is not used, and warnings. A step with any kExclude… flag is left out of every fit.

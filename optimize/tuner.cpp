@@ -161,7 +161,9 @@ StageSummary RunStage(const SearchProblem& problem, const TunerOptions& options,
     local.set_ftol_rel(s.relative_f_tolerance);
     opt.set_local_optimizer(local);
   }
-  Stage stage{problem, options, name, s.max_evaluations, &opt, Clock::now(), 0, 0, INFINITY, INFINITY, u, u, Evaluation{}};
+  Stage stage{.problem = problem, .options = options, .name = name, .max_evaluations = s.max_evaluations, .opt = &opt,
+              .start = Clock::now(), .evaluations = 0, .cached = 0, .best_cost = INFINITY,
+              .best_violation = INFINITY, .best_u = u, .last_u = u, .last = Evaluation{}};
   opt.set_min_objective(ObjectiveCallback, &stage);
   // Constraints g(x) ≤ 0 where the algorithm takes them (for an Objective they are also penalties).
   std::vector<ConstraintData> constraints;

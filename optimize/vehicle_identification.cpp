@@ -605,27 +605,23 @@ const char* VehicleAxisName(VehicleAxis axis) {
   return "?";
 }
 
-bool VehicleIdentificationOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (std::isnan(start_s) || std::isnan(end_s) || !(end_s > start_s)) return fail("end_s must be after start_s");
-  if (!(derivative_cutoff_hz > 0.0) || !std::isfinite(derivative_cutoff_hz)) return fail("derivative_cutoff_hz must be > 0");
-  if (!(rotor_delay_max_s >= 0.0) || rotor_delay_max_s > 0.1) return fail("rotor_delay_max_s must be in [0, 0.1] s");
-  if (!(loss_scale_sigmas > 0.0)) return fail("loss_scale_sigmas must be > 0");
+void VehicleIdentificationOptions::Validate() const {
+  auto fail = [](const char* what) { throw std::invalid_argument(what); };
+  if (std::isnan(start_s) || std::isnan(end_s) || !(end_s > start_s)) fail("end_s must be after start_s");
+  if (!(derivative_cutoff_hz > 0.0) || !std::isfinite(derivative_cutoff_hz)) fail("derivative_cutoff_hz must be > 0");
+  if (!(rotor_delay_max_s >= 0.0) || rotor_delay_max_s > 0.1) fail("rotor_delay_max_s must be in [0, 0.1] s");
+  if (!(loss_scale_sigmas > 0.0)) fail("loss_scale_sigmas must be > 0");
   if (!(min_independent_excitation >= 0.0 && min_independent_excitation < 1.0)) {
-    return fail("min_independent_excitation must be in [0, 1)");
+    fail("min_independent_excitation must be in [0, 1)");
   }
   if (!(correlated_pair_threshold > 0.0 && correlated_pair_threshold <= 1.0)) {
-    return fail("correlated_pair_threshold must be in (0, 1]");
+    fail("correlated_pair_threshold must be in (0, 1]");
   }
-  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (max_iterations < 1) fail("max_iterations must be >= 1");
   for (int s : spin_directions) {
-    if (s != -1 && s != 0 && s != 1) return fail("spin_directions must be -1, 0 or +1");
+    if (s != -1 && s != 0 && s != 1) fail("spin_directions must be -1, 0 or +1");
   }
-  if (std::count(axes.begin(), axes.end(), true) == 0) return fail("no axis selected");
-  return true;
+  if (std::count(axes.begin(), axes.end(), true) == 0) fail("no axis selected");
 }
 
 Eigen::Vector3d VehicleModel::AngularAcceleration(const Eigen::Vector3d& w, const Eigen::Vector4d& speed,
@@ -645,8 +641,11 @@ Eigen::Vector3d VehicleModel::AngularAcceleration(const Eigen::Vector3d& w, cons
 
 VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const VehicleIdentificationOptions& o) {
   const Clock::time_point started = Clock::now();
-  std::string error;
-  if (!o.IsValid(&error)) throw std::invalid_argument("vehicle identification options: " + error);
+  try {
+    o.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("vehicle identification options: ") + e.what());
+  }
   double dt = 0.0;
   CheckLog(log, o.axes[3], dt);
   if (o.derivative_cutoff_hz >= 0.5 / dt) {

@@ -105,7 +105,8 @@ struct VehicleIdentificationOptions {
   double correlated_pair_threshold = 0.9;  ///< |ρ| above which a pair of estimates is reported as correlated
   int max_iterations = 50;
 
-  [[nodiscard]] bool IsValid(std::string* error) const;
+  /// Throws std::invalid_argument naming the option when a value is out of range.
+  void Validate() const;
 };
 
 /// One identified parameter. `determined` is false when the window does not determine it; it then has no

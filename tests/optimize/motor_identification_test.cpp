@@ -291,16 +291,22 @@ TEST(MotorIdentification, EveryStepExcludedGivesNoJointFitAndSaysWhy) {
 }
 
 TEST(MotorIdentification, OptionsAreChecked) {
+  // The message of the first option out of range, or "" when all are in range.
+  auto error_of = [](const MotorIdentificationOptions& options) -> std::string {
+    try {
+      options.Validate();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
   MotorIdentificationOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error));
+  EXPECT_EQ(error_of(o), "");
   o.delay_max_s = -1.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("delay_max_s"), std::string::npos);
+  EXPECT_NE(error_of(o).find("delay_max_s"), std::string::npos);
   o = {};
   o.steps.step_threshold = 0.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("step_threshold"), std::string::npos);
+  EXPECT_NE(error_of(o).find("step_threshold"), std::string::npos);
   EXPECT_THROW((void)IdentifyMotor({}, o), std::invalid_argument);
 }
 
