@@ -3,6 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <stdexcept>
+#include <string_view>
+
+#include "study/paper_numbers.hpp"
 
 
 namespace quadtune {
@@ -92,6 +96,35 @@ std::string LevelText(const ControllerResults& r, std::size_t level) {
   return Triple(v, 3) + " m";
 }
 
+// The paper's figure for (experiment, metric, axis, family), as study/paper_numbers holds it: the claims
+// quote the paper through that table, so each reported number is written once.
+const PaperNumber& Reported(std::string_view experiment, std::string_view metric, std::string_view axis,
+                            std::string_view family) {
+  const PaperNumber* n = FindPaperNumber(experiment, metric, axis, family);
+  if (n == nullptr) {
+    throw std::logic_error("claims: no paper number " + std::string(experiment) + "/" + std::string(metric) + "/" +
+                           std::string(axis) + "/" + std::string(family));
+  }
+  return *n;
+}
+
+std::string ReportedText(std::string_view experiment, std::string_view metric, std::string_view axis,
+                         std::string_view family) {
+  return std::string(Reported(experiment, metric, axis, family).text);
+}
+
+// The x, y, z figures as the paper prints them, joined: "0.75/0.70/0.8" or, with ", ", "0.05, 0.08, 0.08".
+std::string ReportedAxes(std::string_view experiment, std::string_view metric, std::string_view family,
+                         const char* separator) {
+  return ReportedText(experiment, metric, "x", family) + separator + ReportedText(experiment, metric, "y", family) +
+         separator + ReportedText(experiment, metric, "z", family);
+}
+
+double ReportedValue(std::string_view experiment, std::string_view metric, std::string_view axis,
+                     std::string_view family) {
+  return Reported(experiment, metric, axis, family).low.value();
+}
+
 }  // namespace
 
 std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
@@ -102,13 +135,22 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
   if (!d || !c || !p) return claims;
 
   claims.push_back(PerAxis("step_rise_time",
-                           "DCLIPID rises faster than the cascade PID on x, y, z (0.75/0.70/0.8 s vs 0.95/1.5/1.3 s; "
-                           "0.50 s faster on average)",
+                           "DCLIPID rises faster than the cascade PID on x, y, z (" +
+                               ReportedAxes("step", "rise_time_s", "dclipid", "/") + " s vs " +
+                               ReportedAxes("step", "rise_time_s", "cascade", "/") +
+                               " s; 0.50 s faster on average)",  // the average: the paper's words
                            "Fig. 8a-c", *d, *c, &ControllerResults::step,
                            [](const ControllerResults& r, int i) { return (*r.step.figures.step)[i].rise_time_s; }, 2,
                            "s"));
   {
-    Claim claim{"step_oscillations", "DCLIPID oscillates less: 3 oscillations in total against the cascade's 5",
+    double reported_d = 0.0, reported_c = 0.0;
+    for (const char* axis : {"x", "y", "z"}) {
+      reported_d += ReportedValue("step", "oscillation_count", axis, "dclipid");
+      reported_c += ReportedValue("step", "oscillation_count", axis, "cascade");
+    }
+    Claim claim{"step_oscillations",
+                "DCLIPID oscillates less: " + Num(reported_d, 0) + " oscillations in total against the cascade's " +
+                    Num(reported_c, 0),
                 "Fig. 8a-c", "", ""};
     int total_d = 0, total_c = 0;
     for (int i = 0; i < 3; ++i) {
@@ -120,19 +162,32 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
     claims.push_back(claim);
   }
   claims.push_back(PerAxis("sine_delay",
-                           "DCLIPID lags the sine less on x, y, z (0.30/0.10/0.30 s vs 1.0/1.2/1.3 s)", "Fig. 8d-f",
+                           "DCLIPID lags the sine less on x, y, z (" + ReportedAxes("sine", "delay_s", "dclipid", "/") +
+                               " s vs " + ReportedAxes("sine", "delay_s", "cascade", "/") + " s)",
+                           "Fig. 8d-f",
                            *d, *c, &ControllerResults::sine,
                            [](const ControllerResults& r, int i) { return (*r.sine.figures.sine)[i].delay_s; }, 2, "s"));
   claims.push_back(PerAxis("sine_max_error",
-                           "DCLIPID tracks the sine with a smaller max error on x, y, z (0.08/0.03/0.04 vs "
-                           "0.10/0.1/0.12; 0.056 smaller on average)",
+                           "DCLIPID tracks the sine with a smaller max error on x, y, z (" +
+                               ReportedAxes("sine", "max_error_m", "dclipid", "/") + " vs " +
+                               ReportedAxes("sine", "max_error_m", "cascade", "/") +
+                               "; 0.056 smaller on average)",  // the average: the paper's words
                            "Fig. 8d-f", *d, *c, &ControllerResults::sine,
                            [](const ControllerResults& r, int i) { return (*r.sine.figures.sine)[i].max_error_m; }, 3,
                            "m"));
   {
+    double reported_ratio[3];
+    for (int i = 0; i < 3; ++i) {
+      const char* axis = i == 0 ? "x" : i == 1 ? "y" : "z";
+      reported_ratio[i] = ReportedValue("hover", "max_error_level1_m", axis, "dclipid") /
+                          ReportedValue("hover", "max_error_level1_m", axis, "cascade");
+    }
     Claim claim{"hover_level1_ranking",
-                "level 1 (1 m/s): DCLIPID < cascade < PID on x, y, z: (0.05, 0.08, 0.08) < (0.12, 0.14, 0.17) < "
-                "(0.26, 0.23, 0.29) m; DCLIPID/cascade = (0.42, 0.57, 0.47)",
+                "level 1 (1 m/s): DCLIPID < cascade < PID on x, y, z: (" +
+                    ReportedAxes("hover", "max_error_level1_m", "dclipid", ", ") + ") < (" +
+                    ReportedAxes("hover", "max_error_level1_m", "cascade", ", ") + ") < (" +
+                    ReportedAxes("hover", "max_error_level1_m", "pid", ", ") +
+                    ") m; DCLIPID/cascade = " + Triple(reported_ratio, 2),
                 "Table 4", "", ""};
     int held = 0;
     double ratio[3];
@@ -148,7 +203,9 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
   }
   {
     Claim claim{"hover_level2",
-                "level 2 (2.5 m/s): DCLIPID < cascade on x, y, z: (0.14, 0.13, 0.22) vs (0.26, 0.24, 0.35) m",
+                "level 2 (2.5 m/s): DCLIPID < cascade on x, y, z: (" +
+                    ReportedAxes("hover", "max_error_level2_m", "dclipid", ", ") + ") vs (" +
+                    ReportedAxes("hover", "max_error_level2_m", "cascade", ", ") + ") m",
                 "Table 4", "", ""};
     int held = 0;
     double ratio[3];
@@ -174,8 +231,8 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
   }
   {
     Claim claim{"hover_level3",
-                "level 3 (3.6 m/s): the cascade PID starts to shake and lands; DCLIPID keeps hovering (0.24, 0.42, "
-                "0.27 m, Y starting to diverge)",
+                "level 3 (3.6 m/s): the cascade PID starts to shake and lands; DCLIPID keeps hovering (" +
+                    ReportedAxes("hover", "max_error_level3_m", "dclipid", ", ") + " m, Y starting to diverge)",
                 "Table 4, Conclusion (3)", "", ""};
     const SimulationResult& r = c->hover.figures.result;
     const bool cascade_fails = r.diverged() && r.end_time_s >= 90.0;
@@ -194,7 +251,11 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
     return r.waypoint.figures.result.diverged() ? Diverged(r.waypoint) : text;
   };
   {
-    Claim claim{"waypoint_arrival", "DCLIPID reaches (5, 5, 5) m first, then the cascade, then the PID: 15.5 < 22.3 < 39 s",
+    Claim claim{"waypoint_arrival",
+                "DCLIPID reaches (5, 5, 5) m first, then the cascade, then the PID: " +
+                    ReportedText("waypoint", "arrival_time_s", "", "dclipid") + " < " +
+                    ReportedText("waypoint", "arrival_time_s", "", "cascade") + " < " +
+                    ReportedText("waypoint", "arrival_time_s", "", "pid") + " s",
                 "Fig. 11", "", ""};
     const double a = arrival(*d), b = arrival(*c), e = arrival(*p);
     claim.simulated = "DCLIPID " + when(*d, Num(a, 1) + " s") + ", cascade " + when(*c, Num(b, 1) + " s") + ", PID " +
@@ -205,8 +266,10 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
   }
   {
     Claim claim{"waypoint_band",
-                "after arrival the error band is smallest for DCLIPID and largest for the PID: 0.1-0.3 < 0.2-0.4 < "
-                "0.6-1 m",
+                "after arrival the error band is smallest for DCLIPID and largest for the PID: " +
+                    ReportedText("waypoint", "error_band_m", "", "dclipid") + " < " +
+                    ReportedText("waypoint", "error_band_m", "", "cascade") + " < " +
+                    ReportedText("waypoint", "error_band_m", "", "pid") + " m",
                 "Fig. 11", "", ""};
     auto band = [&](const ControllerResults& r) {
       return when(r, Num(r.band.min_m, 2) + "-" + Num(r.band.max_m, 2) + " m");
@@ -219,7 +282,8 @@ std::vector<Claim> CheckClaims(const std::vector<ControllerResults>& results) {
   }
   {
     Claim claim{"waypoint_error_reduction",
-                "the trajectory error of DCLIPID is smaller than the cascade's on X, Y, Z (by 0.22, 0.21, 0.31 m)",
+                "the trajectory error of DCLIPID is smaller than the cascade's on X, Y, Z (by " +
+                    ReportedAxes("waypoint", "error_reduction_m", "dclipid", ", ") + " m)",
                 "Abstract, Conclusion (3)", "", ""};
     double reduction[3];
     int held = 0;

@@ -5,17 +5,20 @@ namespace {
 
 PaperNumber Value(std::string_view experiment, std::string_view metric, std::string_view axis,
                   std::string_view family, double value, std::string_view text, std::string_view source) {
-  return {experiment, metric, axis, family, value, value, false, text, source};
+  return {.experiment = experiment, .metric = metric, .axis = axis, .family = family, .low = value, .high = value,
+          .diverged = false, .text = text, .source = source, .remark = {}};
 }
 
 PaperNumber Range(std::string_view experiment, std::string_view metric, std::string_view family, double low,
                   double high, std::string_view text, std::string_view source) {
-  return {experiment, metric, "", family, low, high, false, text, source};
+  return {.experiment = experiment, .metric = metric, .axis = "", .family = family, .low = low, .high = high,
+          .diverged = false, .text = text, .source = source, .remark = {}};
 }
 
 PaperNumber Diverged(std::string_view experiment, std::string_view metric, std::string_view axis,
                      std::string_view family, std::string_view text, std::string_view source) {
-  return {experiment, metric, axis, family, std::nullopt, std::nullopt, true, text, source};
+  return {.experiment = experiment, .metric = metric, .axis = axis, .family = family, .low = std::nullopt,
+          .high = std::nullopt, .diverged = true, .text = text, .source = source, .remark = {}};
 }
 
 // Sources: the paper's Sec. 5 (simulation, Fig. 8 described in the text), Sec. 6.2 (trajectory flight,
