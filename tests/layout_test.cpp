@@ -4,6 +4,7 @@
 // (io/logs/ includes nothing of the project but itself), and only the libraries it is allowed.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <string>
@@ -103,6 +104,28 @@ TEST(Layout, FlightLogReadersStandAlone) {
       if (line.find("#include \"io/") != std::string::npos) {
         EXPECT_NE(line.find("#include \"io/logs/"), std::string::npos) << entry.path() << ": " << line;
       }
+    }
+  }
+}
+
+// Each folder's README.md names every unit in it (its table of "file | one job"), so a newcomer finds each
+// file's job without opening it.
+TEST(Layout, EachFoldersReadmeNamesEveryUnitInIt) {
+  for (const std::string folder :
+       {"core", "analysis", "cost", "optimize", "io", "io/logs", "firmware", "study", "report", "app"}) {
+    const std::filesystem::path dir = test::SourceDir() / folder;
+    std::ifstream in(dir / "README.md");
+    ASSERT_TRUE(in) << folder << "/README.md";
+    const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::set<std::string> stems;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext == ".hpp" || ext == ".cpp" || ext == ".h" || ext == ".c") stems.insert(entry.path().stem().string());
+    }
+    for (const std::string& stem : stems) {
+      const bool named = readme.find("`" + stem + ".") != std::string::npos ||
+                         readme.find("`" + stem + "`") != std::string::npos;
+      EXPECT_TRUE(named) << folder << "/README.md does not name " << stem;
     }
   }
 }

@@ -12,27 +12,9 @@
 //    that ATC_RAT_RLL/PIT_I is representable) on the paper airframe: ardupilot_form_step_xyz; and the
 //    TUNED configs/gains/cascade_paper_table1_ardupilot_tuned.yaml (ardupilot_tuned_step_xyz).
 //
-// With the paper's form (cascade_paper_table1.yaml, thrust_form paper_eq20; ideal motors) the firmware
-// flies differently, which is what `quadtune export` warns about (figures printed by the tests):
-//  * PX4, steps on x or on z alone: below 1 % (x 6.7 mm, almost all of it the climb of the next point).
-//  * PX4, the (1, 1, 1) step: 11.9 mm (1.19 %), all of it in z. Cause: the simulator's thrust is Eq. 20's
-//    u1, m (g + u_z) / (cos φ cos θ) with the MEASURED angles; PX4's PositionControl projects the
-//    collective on the DESIRED tilt. At t = 0 the tilt setpoint jumps to 0.22 rad while the vehicle is
-//    level: PX4 makes m·|(u_x, u_y, g + u_z)| = 26.2 N against the simulator's 25.6 N (+2.4 %) until the
-//    attitude catches up, and climbs 1.2 cm more. The same PX4 controller with only that projection
-//    changed to the measured tilt (a diagnostic switch) differs by 0.8 mm (0.08 %): everything else of
-//    the conversion (normalised torque, allocation scaling, K, hover-thrust normalisation, quaternion
-//    attitude error, and the missing Eq. 20 inertial/gyroscopic terms) costs less than 1 mm.
-//  * ArduPilot, steps on x or on z alone: below 1 % (x 1.5 mm from the 100 Hz target filter FLTT, whose
-//    documented range does not include "off"; z 3.6 mm from the acceleration loop).
-//  * ArduPilot, the (1, 1, 1) step: 46.6 mm in x and y. Cause: ArduPilot tilts by atan(a/g) without the
-//    vertical acceleration target; the simulator tilts along (u_x, u_y, g + u_z). While the step climbs
-//    (u_z up to 3 m/s²) ArduPilot's horizontal acceleration is (g + u_z)/g = 1.31 times the simulator's.
-//    With that one line switched to the simulator's form (a diagnostic) x and y differ by 1.5 mm and
-//    z by 3.6 mm, as on the single-axis steps.
-//  * Range clamping costs more: the paper gains need --clamp for both (PX4's MPC_XY_VEL_D_ACC has a
-//    documented minimum of 0.1, the gains have 0; ArduPilot's ATC_RAT_RLL/PIT_I minimum is 0.01, the
-//    gains convert to 0.0038); the clamped PX4 file differs by 31 mm on the (1, 1, 1) step.
+// With the paper's form (cascade_paper_table1.yaml, thrust_form paper_eq20) the firmware flies differently,
+// which is what `quadtune export` warns about: the tests print the figures, and docs/firmware.md §4.1 says
+// where each difference comes from.
 #include <iostream>
 
 #include <gtest/gtest.h>
@@ -198,10 +180,8 @@ TEST_F(Px4FormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains) {
 
 // On TUNED gains (configs/gains/cascade_px4_x500_tuned.yaml, made by the bundled cascade_px4_x500 problem:
 // MPC_XY_P 1.95, velocity kp 4.5, rate kp 14.4) the 1 m steps saturate the thrust, the tilt and the
-// motors. Before thrust_form px4 flew PX4's saturation behaviour this differed by 157 mm (earlier tuned
-// gains): the simulator kept the 35 deg tilt at full thrust where PX4 gives the vertical priority
-// (MPC_THR_XY_MARG), PX4's velocity anti-windup, quaternion attitude law and allocator desaturation
-// were not the simulator's. Now 4.4 mm.
+// motors, so this checks that thrust_form px4 flies PX4's saturation: the vertical priority
+// (MPC_THR_XY_MARG), the velocity anti-windup, the quaternion attitude law and the allocator's desaturation.
 class Px4TunedRoundTrip : public ExportRoundTrip {
  protected:
   Px4TunedRoundTrip() : ExportRoundTrip("airframes/px4_x500.yaml", "gains/cascade_px4_x500_tuned.yaml") {}
@@ -233,18 +213,9 @@ TEST_F(ArduPilotFormRoundTrip, ThreeAxisStepWithinOnePercentOnRepresentableGains
 //   quadtune tune --problem configs/problems/cascade_paper_ardupilot.yaml --out DIR
 // position_p 2/2.98, velocity kp 6/7.66, attitude P 12, rate kp 67.5, ki 36.4: at ArduPilot's bounds; the
 // steps saturate from t = 0) the (1, 1, 1) m step differs by 1.4e-5 mm: the float precision of the file.
-// History: 137 mm before ATC_ACCEL_R/P/Y_MAX = 0 was exported; 46.1 mm while the ArduPilot-form
-// controller clipped the motors (all four at 800 rad/s, no torque) and the simulator's Mixer lowered the
-// collective; 19.1 mm with AP_MotorsMatrix::output_armed_stabilizing on both sides (ArduPilotMotors::Mix);
-// 14.5 mm without the simulator's rate- and velocity-PID output limits in thrust_form ardupilot (ArduPilot
-// clamps neither); 12.5 mm with AC_PID's integrator freeze on the motors' limit flags in the form
-// controller; 10.02 mm with the same freeze on the simulator's z velocity integrator; 2.72 mm with
-// ArduPilot's angle law (AC_AttitudeControl::thrust_heading_rotation_angles, ArduPilotAttitudeRateTarget)
-// on both sides instead of the simulator's Euler-angle errors, which at 35 deg of lean and angle P 12 gave
-// other body rates; 1.4e-5 mm once thrust_form ardupilot also ran ArduPilot's PSC_ACCZ loop on the measured
-// vertical acceleration (VelocityLoop::ArduPilotAccelZ) and AC_PID rate loops with the exported FLTT and the
-// limit-flag freeze. (The PSC_ACCZ loop alone, without FLTT and the rate freeze: 3.72 mm.) Both sides now
-// share ArduPilot's laws, so this checks the conversion (A = G/J, units, file precision) and not a model.
+// Both sides share ArduPilot's laws (ATC_ACCEL_*_MAX = 0, AP_MotorsMatrix, AC_PID with FLTT and the
+// limit-flag freeze, the angle law, PSC_ACCZ), so this checks the conversion (A = G/J, units, file
+// precision), not a model.
 class ArduPilotTunedRoundTrip : public ExportRoundTrip {
  protected:
   ArduPilotTunedRoundTrip()
