@@ -135,6 +135,28 @@ struct Exported {
   std::string kind;  // for the summary: "PX4 .params"
 };
 
+// The conversion to `format` and its documented ranges (firmware/); UnrepresentableGains for what the
+// firmware cannot hold, which the caller names the gains file in.
+Exported ConvertAndEnforceRanges(const std::string& format, const GainsFile& gains, const Airframe& airframe,
+                                 bool clamp, Px4Style px4_style) {
+  Exported e;
+  if (format == "px4") {
+    e.plan = ConvertToPx4(std::get<CascadeParams>(gains.params), airframe).plan;
+    e.kind = px4_style == Px4Style::kParams ? "PX4 .params" : "PX4 param set lines";
+  } else if (format == "ardupilot") {
+    e.plan = ConvertToArduPilot(std::get<CascadeParams>(gains.params), airframe).plan;
+    e.kind = "ArduPilot .param";
+  } else if (format == "betaflight") {
+    e.plan = ConvertToBetaflight(std::get<CascadeParams>(gains.params), airframe).plan;
+    e.kind = "Betaflight CLI";
+  } else {
+    e.plan = ConvertToDclipidC(std::get<DclipidParams>(gains.params), airframe);
+    e.kind = "DCLIPID C99 header";
+  }
+  EnforceRanges(e.plan, clamp);
+  return e;
+}
+
 }  // namespace
 
 std::string ExportHelp() {
@@ -240,20 +262,11 @@ int RunExport(const std::vector<std::string>& args, std::ostream& out, std::ostr
   }
 
   Exported e;
-  if (format == "px4") {
-    e.plan = ConvertToPx4(std::get<CascadeParams>(gains.params), airframe.airframe, gains_path).plan;
-    e.kind = px4.style == Px4Style::kParams ? "PX4 .params" : "PX4 param set lines";
-  } else if (format == "ardupilot") {
-    e.plan = ConvertToArduPilot(std::get<CascadeParams>(gains.params), airframe.airframe, gains_path).plan;
-    e.kind = "ArduPilot .param";
-  } else if (format == "betaflight") {
-    e.plan = ConvertToBetaflight(std::get<CascadeParams>(gains.params), airframe.airframe).plan;
-    e.kind = "Betaflight CLI";
-  } else {
-    e.plan = ConvertToDclipidC(std::get<DclipidParams>(gains.params), airframe.airframe);
-    e.kind = "DCLIPID C99 header";
+  try {
+    e = ConvertAndEnforceRanges(format, gains, airframe.airframe, vm["clamp"].as<bool>(), px4.style);
+  } catch (const UnrepresentableGains& unrepresentable) {
+    throw MakeInputError(gains_path, 0, unrepresentable.key(), unrepresentable.expected(), unrepresentable.found());
   }
-  EnforceRanges(e.plan, vm["clamp"].as<bool>(), gains_path);
   std::optional<StepComparison> check;
   if (format == "px4" || format == "ardupilot") {
     const CascadeParams& cascade = std::get<CascadeParams>(gains.params);

@@ -79,12 +79,12 @@ const std::vector<ArduPilotParameterSpec> kTable = {
 
 std::string Axis(int i) { return i == 0 ? "roll" : i == 1 ? "pitch" : "yaw"; }
 
-void RequireSameXY(double x, double y, const char* key, const char* name, const std::filesystem::path& gains) {
+void RequireSameXY(double x, double y, const char* key, const char* name) {
   if (x != y) {
-    throw MakeInputError(gains, 0, std::string(key) + ".y",
-                         "the value of " + std::string(key) + ".x (ArduPilot has one " + name +
-                             " for both horizontal axes)",
-                         Short(y) + " (x: " + Short(x) + ")");
+    throw UnrepresentableGains(std::string(key) + ".y",
+                               "the value of " + std::string(key) + ".x (ArduPilot has one " + name +
+                                   " for both horizontal axes)",
+                               Short(y) + " (x: " + Short(x) + ")");
   }
 }
 
@@ -105,12 +105,11 @@ StepComparison ArduPilotCheck(const ExportPlan& plan, const CascadeParams& gains
   return CompareStep(airframe, gains, form);
 }
 
-ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& airframe,
-                                       const std::filesystem::path& gains_path) {
-  RequireSameXY(g.position_p_1_s.x(), g.position_p_1_s.y(), "position_p", "PSC_POSXY_P", gains_path);
-  RequireSameXY(g.velocity.x.kp, g.velocity.y.kp, "velocity_pid.kp", "PSC_VELXY_P", gains_path);
-  RequireSameXY(g.velocity.x.ki, g.velocity.y.ki, "velocity_pid.ki", "PSC_VELXY_I", gains_path);
-  RequireSameXY(g.velocity.x.kd, g.velocity.y.kd, "velocity_pid.kd", "PSC_VELXY_D", gains_path);
+ArduPilotConversion ConvertToArduPilot(const CascadeParams& g, const Airframe& airframe) {
+  RequireSameXY(g.position_p_1_s.x(), g.position_p_1_s.y(), "position_p", "PSC_POSXY_P");
+  RequireSameXY(g.velocity.x.kp, g.velocity.y.kp, "velocity_pid.kp", "PSC_VELXY_P");
+  RequireSameXY(g.velocity.x.ki, g.velocity.y.ki, "velocity_pid.ki", "PSC_VELXY_I");
+  RequireSameXY(g.velocity.x.kd, g.velocity.y.kd, "velocity_pid.kd", "PSC_VELXY_D");
 
   const ArduPilotMotors motors(airframe);
   const Eigen::Vector3d& G = motors.torque_per_unit_Nm();

@@ -39,9 +39,8 @@ struct ArduPilotConversion {
   ExportPlan plan;
 };
 
-/// Throws InputError naming `gains_path` for gains ArduPilot cannot represent (x ≠ y).
-ArduPilotConversion ConvertToArduPilot(const CascadeParams& gains, const Airframe& airframe,
-                                       const std::filesystem::path& gains_path);
+/// Throws UnrepresentableGains (firmware/parameters.hpp) for gains ArduPilot cannot represent (x ≠ y).
+ArduPilotConversion ConvertToArduPilot(const CascadeParams& gains, const Airframe& airframe);
 
 /// The check of export_check.hpp for the values of `plan` (after range enforcement): ArduPilot's form
 /// from those values against the cascade with `gains` (in its velocity_pid.thrust_form).

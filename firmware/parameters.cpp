@@ -41,7 +41,11 @@ std::string RangeText(const FirmwareParameter& p) {
 
 }  // namespace
 
-void EnforceRanges(ExportPlan& plan, bool clamp, const std::filesystem::path& gains_path) {
+UnrepresentableGains::UnrepresentableGains(std::string key, std::string expected, std::string found)
+    : std::invalid_argument((key.empty() ? "" : key + ": ") + "expected " + expected + ", found " + found),
+      key_(std::move(key)), expected_(std::move(expected)), found_(std::move(found)) {}
+
+void EnforceRanges(ExportPlan& plan, bool clamp) {
   std::vector<std::string> outside;
   for (FirmwareParameter& p : plan.parameters) {
     if (p.value >= p.min && p.value <= p.max) continue;
@@ -59,9 +63,8 @@ void EnforceRanges(ExportPlan& plan, bool clamp, const std::filesystem::path& ga
   if (outside.empty()) return;
   std::string list;
   for (const std::string& o : outside) list += (list.empty() ? "" : "; ") + o;
-  throw MakeInputError(gains_path, 0, "",
-                       "values inside the " + plan.firmware + " documented ranges (pass --clamp to clamp them)",
-                       std::to_string(outside.size()) + " outside: " + list);
+  throw UnrepresentableGains("", "values inside the " + plan.firmware + " documented ranges (pass --clamp to clamp them)",
+                             std::to_string(outside.size()) + " outside: " + list);
 }
 
 std::vector<std::string> HeaderLines(const ExportPlan& plan, const ExportSource& source, const std::string& what,

@@ -49,10 +49,24 @@ struct ExportSource {
 std::vector<std::string> HeaderLines(const ExportPlan& plan, const ExportSource& source, const std::string& what,
                                      bool list_parameters = true);
 
-/// Applies the documented ranges: without `clamp`, throws InputError naming `gains_path` and every
-/// parameter out of range (name, value, range) on one line; with `clamp`, clamps them and adds a warning
-/// per parameter to plan.warnings.
-void EnforceRanges(ExportPlan& plan, bool clamp, const std::filesystem::path& gains_path);
+/// Gains a firmware cannot hold, from the conversions and EnforceRanges, which know no file: the gains-file
+/// key ("" for several), what was expected and what was found. The caller names the file (`quadtune export`
+/// turns it into "GAINS.yaml: KEY: expected …, found …").
+class UnrepresentableGains : public std::invalid_argument {
+ public:
+  UnrepresentableGains(std::string key, std::string expected, std::string found);
+  [[nodiscard]] const std::string& key() const { return key_; }
+  [[nodiscard]] const std::string& expected() const { return expected_; }
+  [[nodiscard]] const std::string& found() const { return found_; }
+
+ private:
+  std::string key_, expected_, found_;
+};
+
+/// Applies the documented ranges: without `clamp`, throws UnrepresentableGains listing every parameter out
+/// of range (name, value, range) on one line; with `clamp`, clamps them and adds a warning per parameter to
+/// plan.warnings.
+void EnforceRanges(ExportPlan& plan, bool clamp);
 
 /// Parameters read from a file saved on the vehicle (--current), in file order.
 struct CurrentParameter {

@@ -91,12 +91,12 @@ const std::vector<Px4ParameterSpec> kTable = {
 
 std::string Axis(int i) { return i == 0 ? "roll" : i == 1 ? "pitch" : "yaw"; }
 
-void RequireSameXY(double x, double y, const char* key, const char* px4_name, const std::filesystem::path& gains) {
+void RequireSameXY(double x, double y, const char* key, const char* px4_name) {
   if (x != y) {
-    throw MakeInputError(gains, 0, std::string(key) + ".y",
-                         "the value of " + std::string(key) + ".x (PX4 has one " + px4_name +
-                             " for both horizontal axes)",
-                         Short(y) + " (x: " + Short(x) + ")");
+    throw UnrepresentableGains(std::string(key) + ".y",
+                               "the value of " + std::string(key) + ".x (PX4 has one " + px4_name +
+                                   " for both horizontal axes)",
+                               Short(y) + " (x: " + Short(x) + ")");
   }
 }
 
@@ -134,11 +134,11 @@ Px4Parameters Px4ParametersFromValues(const std::map<std::string, double, std::l
   return p;
 }
 
-Px4Conversion ConvertToPx4(const CascadeParams& g, const Airframe& airframe, const std::filesystem::path& gains_path) {
-  RequireSameXY(g.position_p_1_s.x(), g.position_p_1_s.y(), "position_p", "MPC_XY_P", gains_path);
-  RequireSameXY(g.velocity.x.kp, g.velocity.y.kp, "velocity_pid.kp", "MPC_XY_VEL_P_ACC", gains_path);
-  RequireSameXY(g.velocity.x.ki, g.velocity.y.ki, "velocity_pid.ki", "MPC_XY_VEL_I_ACC", gains_path);
-  RequireSameXY(g.velocity.x.kd, g.velocity.y.kd, "velocity_pid.kd", "MPC_XY_VEL_D_ACC", gains_path);
+Px4Conversion ConvertToPx4(const CascadeParams& g, const Airframe& airframe) {
+  RequireSameXY(g.position_p_1_s.x(), g.position_p_1_s.y(), "position_p", "MPC_XY_P");
+  RequireSameXY(g.velocity.x.kp, g.velocity.y.kp, "velocity_pid.kp", "MPC_XY_VEL_P_ACC");
+  RequireSameXY(g.velocity.x.ki, g.velocity.y.ki, "velocity_pid.ki", "MPC_XY_VEL_I_ACC");
+  RequireSameXY(g.velocity.x.kd, g.velocity.y.kd, "velocity_pid.kd", "MPC_XY_VEL_D_ACC");
 
   const Px4Allocation allocation(airframe);
   const Eigen::Vector3d& G = allocation.torque_per_unit_Nm();

@@ -40,10 +40,9 @@ struct Px4Conversion {
   ExportPlan plan;       ///< the same values as PX4 parameters, with derivations and header notes
 };
 
-/// Converts cascade gains for `airframe`. Throws InputError naming `gains_path` for gains PX4 cannot
-/// represent (e.g. different x and y position or velocity gains: PX4 has one MPC_XY_* for both).
-Px4Conversion ConvertToPx4(const CascadeParams& gains, const Airframe& airframe,
-                           const std::filesystem::path& gains_path);
+/// Converts cascade gains for `airframe`. Throws UnrepresentableGains (firmware/parameters.hpp) for gains PX4
+/// cannot represent (e.g. different x and y position or velocity gains: PX4 has one MPC_XY_* for both).
+Px4Conversion ConvertToPx4(const CascadeParams& gains, const Airframe& airframe);
 
 /// The values of `plan` by name (file units), e.g. to build the form controller from what is written.
 std::map<std::string, double, std::less<>> PlanValues(const ExportPlan& plan);

@@ -323,8 +323,8 @@ void FixUnsearchedValues(Problem& p, SearchedSet& searched, std::vector<std::str
 
 ExportPlan FirmwarePlan(Firmware firmware, const CascadeParams& gains, const Airframe& airframe) {
   switch (firmware) {
-    case Firmware::kPx4: return ConvertToPx4(gains, airframe, "gains").plan;
-    case Firmware::kArduPilot: return ConvertToArduPilot(gains, airframe, "gains").plan;
+    case Firmware::kPx4: return ConvertToPx4(gains, airframe).plan;
+    case Firmware::kArduPilot: return ConvertToArduPilot(gains, airframe).plan;
     case Firmware::kBetaflight: return ConvertToBetaflight(gains, airframe).plan;
     case Firmware::kNone: break;
   }

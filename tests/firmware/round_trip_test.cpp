@@ -48,14 +48,14 @@ class ExportRoundTrip : public ::testing::Test {
 
   // The exported values as the firmware would load them: written, then read back from the file.
   Px4Parameters Px4FromFile(bool clamp, bool enforce = false) {
-    Px4Conversion c = ConvertToPx4(gains_, airframe_, "g.yaml");
-    if (clamp || enforce) EnforceRanges(c.plan, clamp, "g.yaml");
+    Px4Conversion c = ConvertToPx4(gains_, airframe_);
+    if (clamp || enforce) EnforceRanges(c.plan, clamp);
     const auto path = WriteFile(dir_ / "x.params", Px4FileText(c.plan, source_, {}));
     return Px4ParametersFromValues(Values(ReadPx4Current(path)));
   }
   ArduPilotParameters ArduPilotFromFile(bool clamp, bool enforce = false) {
-    ArduPilotConversion c = ConvertToArduPilot(gains_, airframe_, "g.yaml");
-    if (clamp || enforce) EnforceRanges(c.plan, clamp, "g.yaml");
+    ArduPilotConversion c = ConvertToArduPilot(gains_, airframe_);
+    if (clamp || enforce) EnforceRanges(c.plan, clamp);
     const auto path = WriteFile(dir_ / "x.param", ArduPilotFileText(c.plan, source_));
     return ArduPilotParametersFromValues(Values(ReadArduPilotCurrent(path)));
   }
@@ -99,7 +99,7 @@ class ExportRoundTrip : public ::testing::Test {
 };
 
 TEST_F(ExportRoundTrip, Px4FileHoldsTheConvertedValuesToFloatPrecision) {
-  const Px4Parameters exact = ConvertToPx4(gains_, airframe_, "g.yaml").params;
+  const Px4Parameters exact = ConvertToPx4(gains_, airframe_).params;
   const Px4Parameters loaded = Px4FromFile(false);
   EXPECT_FLOAT_EQ(static_cast<float>(loaded.roll_rate.p), static_cast<float>(exact.roll_rate.p));
   EXPECT_FLOAT_EQ(static_cast<float>(loaded.yaw_rate.integrator_limit), static_cast<float>(exact.yaw_rate.integrator_limit));

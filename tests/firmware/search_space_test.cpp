@@ -27,7 +27,7 @@ std::vector<std::string> NotHeld(const Objective& objective, const Eigen::Vector
     const bool lost = f.unrounded > 0.0 && f.value == 0.0;
     if (!(f.value >= f.min && f.value <= f.max) || lost) bad.push_back(f.name + " = " + std::to_string(f.value));
   }
-  EXPECT_NO_THROW(EnforceRanges(plan, false, "gains"));
+  EXPECT_NO_THROW(EnforceRanges(plan, false));
   return bad;
 }
 
