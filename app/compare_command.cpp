@@ -212,7 +212,231 @@ struct PendingFile {
   std::string name;
 };
 
+// Everything a compare run has computed, for its printed, CSV, JSON and HTML outputs.
+struct CompareRun {
+  const ProblemFile& file;
+  const Settings& s;
+  const std::vector<ControllerEntry>& bundled_controllers;
+  WindCalibration calibration;
+  std::vector<ControllerResults> bundled;
+  // --tune: per family, in bundled_controllers' order.
+  std::vector<FamilyTuning> tunings;
+  std::vector<ControllerResults> tuned;
+  std::vector<std::string> tuned_gains_names;
+  // What is printed and written.
+  std::vector<Table> tables;
+  std::vector<Claim> claims, tuned_claims;
+};
+
+void PrintHeader(Text& text, const ProblemFile& file, const Settings& s,
+                 const std::vector<ControllerEntry>& controllers) {
+  text << "quadtune compare: the paper's experiments for DCLIPID, cascade PID and conventional PID\n"
+       << "problem:    " << file.problem.name << " (" << file.path.string() << ")\n"
+       << "airframe:   " << file.problem.airframe.name << " (" << file.airframe_path.string() << ")\n";
+  for (const ControllerEntry& c : controllers) {
+    std::string name = FamilyTitle(c.family) + ":";
+    name.resize(12, ' ');
+    text << name << c.gains_file << "\n";
+  }
+  text << "worlds:     step and sine on the airframe as it is, no wind, perfect sensors; wind tests as calibrated "
+          "below\n";
+  if (s.quick) {
+    text << "QUICK RUN:  margins from 8 dwells per loop (position loop from 0.2 rad/s)"
+         << (s.tune ? ", tuning capped at 24 + 12 evaluations per family" : "")
+         << "; not the figures to quote\n";
+  }
+  text << "\n";
+  text.Flush();
+}
+
+// --tune: every family with the same cost, budget and seed, then the experiments with the tuned gains.
+void TuneEveryFamily(CompareRun& run, Text& text, std::ostream& err) {
+  const Settings& s = run.s;
+  text << "tuning (the fair version of the comparison): every family with the problem's scenarios, spread, limits "
+          "and optimiser settings, budget "
+       << s.budget_rule << ": " << (s.tuner.run_global ? s.tuner.global.algorithm + " " + std::to_string(s.tuner.global.max_evaluations) : "")
+       << (s.tuner.run_global && s.tuner.run_local ? " + " : "")
+       << (s.tuner.run_local ? s.tuner.local.algorithm + " " + std::to_string(s.tuner.local.max_evaluations) : "")
+       << " evaluations, seed " << s.tuner.global.seed << ", " << s.tuner.threads << " thread(s) per evaluation\n";
+  text.Flush();
+  const bool show_progress = ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
+  std::vector<ControllerEntry> tuned_controllers;
+  for (const ControllerEntry& c : run.bundled_controllers) {
+    TunerOptions options = s.tuner;
+    SearchProgressLine progress(err, show_progress, options, "tuning " + c.family + ":");
+    options.progress = [&](const TuneProgress& p) { progress.Update(p); };
+    FamilyTuning t;
+    try {
+      t = TuneFamily(run.file.problem, c.params, options, s.all_parameters);
+    } catch (const std::invalid_argument& e) {
+      progress.Finish();
+      throw MakeInputError(run.file.path, 0, "", "a problem every family can be tuned with (" + c.family + ")", e.what());
+    }
+    progress.Finish();
+    const std::string name = c.family + "_tuned.yaml";
+    run.tuned_gains_names.push_back(name);
+    std::ostringstream block;
+    PrintTuning(block, t, options, (s.out_dir / name).string());
+    text << block.str();
+    text.Flush();
+    tuned_controllers.push_back({.family = c.family, .params = t.tuned, .gains_file = (s.out_dir / name).string()});
+    run.tunings.push_back(std::move(t));
+  }
+  text << "\n";
+  run.tuned = RunComparison(run.file.problem.airframe, tuned_controllers, run.calibration, s.compare);
+}
+
+void PrintTablesAndClaims(const CompareRun& run, Text& text) {
+  const bool tune = run.s.tune;
+  std::ostringstream block;
+  if (tune) {
+    block << "Columns: <family> tuned = gains tuned above, bundled = the starting gains, paper = the paper's reported "
+             "figure; best = the winner among the tuned gains.\n\n";
+  } else {
+    block << "Columns: <family> sim = simulated here with the starting gains, paper = the paper's reported figure "
+             "(- = not reported); best = the winner in the simulation.\n\n";
+  }
+  for (const Table& t : run.tables) PrintTable(block, t);
+  const std::map<std::string, int> wins = Wins(run.tables);
+  block << "Who won (rows of the tables above where a controller did best" << (tune ? ", tuned gains" : "") << "): ";
+  bool first = true;
+  for (std::string_view family : kCompareFamilies) {
+    const auto it = wins.find(std::string(family));
+    block << (first ? "" : ", ") << FamilyTitle(std::string(family)) << " " << (it == wins.end() ? 0 : it->second);
+    first = false;
+  }
+  const auto ties = wins.find("tie");
+  block << ", ties " << (ties == wins.end() ? 0 : ties->second) << "\n\n";
+  PrintClaims(block, run.claims,
+              tune ? "The paper's claims against the bundled gains:" : "The paper's claims against this simulation:");
+  if (tune) {
+    PrintClaims(block, run.tuned_claims, "The paper's claims against the tuned gains (same budget, cost and seed for all):");
+  }
+  text << block.str();
+}
+
+// The tables, claims, calibration, frequency responses and tuned gains as files (prepared, not committed).
+void AddDataFiles(const CompareRun& run, std::vector<PendingFile>& files) {
+  const Settings& s = run.s;
+  auto add_text = [&](const std::string& name, const std::string& content) {
+    files.push_back({std::make_unique<OutputFile>(s.out_dir / name, true), name});
+    files.back().file->stream() << content;
+  };
+  for (const Table& t : run.tables) {
+    std::ostringstream csv;
+    WriteTableCsv(csv, t);
+    add_text(t.id + ".csv", csv.str());
+  }
+  add_text("claims.csv", ClaimsCsv(s.tune ? run.tuned_claims : run.claims));
+  if (s.tune) add_text("claims_bundled.csv", ClaimsCsv(run.claims));
+  add_text("wind_calibration.csv", CalibrationCsv(run.calibration));
+  add_text("frequency_response.csv", CompareFrequencyResponseCsv(run.bundled));
+  if (!s.tune) return;
+  add_text("frequency_response_tuned.csv", CompareFrequencyResponseCsv(run.tuned));
+  add_text("tuning.csv", TuningCsv(run.tunings));
+  for (std::size_t i = 0; i < run.tunings.size(); ++i) {
+    const FamilyTuning& t = run.tunings[i];
+    GainsFile gains;
+    gains.params = t.tuned;
+    gains.airframe = run.file.problem.airframe.name;
+    gains.description = "Tuned by quadtune compare --tune: problem " + run.file.problem.name + " (" +
+                        run.file.path.filename().string() + "), " + t.rule + "; " +
+                        std::to_string(t.summary.evaluations) + " evaluations, seed " +
+                        std::to_string(s.tuner.global.seed) + "; cost " + ShortestText(t.bundled_cost) + " -> " +
+                        ShortestText(t.summary.best_cost) + ".";
+    add_text(run.tuned_gains_names[i], GainsYaml(gains));
+  }
+}
+
+// The figures as PNG and SVG (prepared, not committed) and their SVG for report.html; a plotting failure
+// (no gnuplot) is returned as the warning, with no figure files.
+std::string AddFigureFiles(const CompareRun& run, std::vector<PendingFile>& files, std::vector<HtmlFigure>& html_figures) {
+  const std::string& airframe = run.file.problem.airframe.name;
+  std::vector<NamedFigure> figures =
+      CompareFigures(run.bundled, airframe, run.s.tune ? "bundled gains" : "starting gains", "");
+  if (run.s.tune) {
+    for (NamedFigure& f : CompareFigures(run.tuned, airframe, "tuned gains", "_tuned")) figures.push_back(std::move(f));
+  }
+  std::vector<PendingFile> plots;
+  try {
+    for (const NamedFigure& f : figures) {
+      for (const char* ext : {".png", ".svg"}) {
+        const std::string name = f.stem + ext;
+        plots.push_back({std::make_unique<OutputFile>(run.s.out_dir / name, true), name});
+        PlotPanels(f.figure, *plots.back().file);
+      }
+      html_figures.push_back({f.figure.title, DrawnText(*plots.back().file)});
+    }
+  } catch (const InputError& e) {
+    html_figures.clear();
+    return e.what();
+  }
+  for (PendingFile& p : plots) files.push_back(std::move(p));
+  return "";
+}
+
+std::string CompareJson(const CompareRun& run, const std::vector<std::string>& names, const std::string& plot_warning,
+                        double elapsed_s) {
+  const Settings& s = run.s;
+  std::ostringstream json_text;
+  JsonWriter j(json_text);
+  j.BeginDocument("compare").BoolField("quick", s.quick).BoolField("tuned", s.tune);
+  j.BoolField("all_parameters", s.all_parameters);
+  j.Key("problem").BeginObject().Field("name", run.file.problem.name).Field("file", AbsolutePathText(run.file.path)).EndObject();
+  j.Key("airframe")
+      .BeginObject()
+      .Field("name", run.file.problem.airframe.name)
+      .Field("file", AbsolutePathText(run.file.airframe_path))
+      .EndObject();
+  j.Key("controllers").BeginArray();
+  for (const ControllerEntry& c : run.bundled_controllers) {
+    j.BeginObject().Field("family", c.family).Field("gains_file", c.gains_file).EndObject();
+  }
+  j.EndArray();
+  j.Key("wind_calibration");
+  WriteCalibrationJson(j, run.calibration);
+  j.Key("results").BeginObject();
+  j.Key("bundled");
+  WriteResultsJson(j, run.bundled);
+  if (s.tune) {
+    j.Key("tuned");
+    WriteResultsJson(j, run.tuned);
+  }
+  j.EndObject();
+  if (s.tune) {
+    j.Key("tuning").BeginObject().Field("budget", s.budget_rule);
+    for (std::size_t i = 0; i < run.tunings.size(); ++i) {
+      j.Key(run.tunings[i].family);
+      WriteTuningJson(j, run.tunings[i], s.tuner, (s.out_dir / run.tuned_gains_names[i]).string());
+    }
+    j.EndObject();
+  }
+  j.Key("tables").BeginArray();
+  for (const Table& t : run.tables) WriteTableJson(j, t);
+  j.EndArray();
+  j.Key("wins").BeginObject();
+  for (const auto& [who, n] : Wins(run.tables)) j.IntegerField(who, n);
+  j.EndObject();
+  j.Key("claims").BeginObject().Key("bundled");
+  WriteClaimsJson(j, run.claims);
+  if (s.tune) {
+    j.Key("tuned");
+    WriteClaimsJson(j, run.tuned_claims);
+  }
+  j.EndObject();
+  j.Key("paper");
+  WritePaperJson(j);
+  j.Key("outputs").BeginObject().Field("dir", s.out_dir.string()).Key("files").BeginArray();
+  for (const std::string& n : names) j.String(n);
+  j.EndArray().EndObject();
+  j.Field("plot_warning", plot_warning).Field("wall_time_s", elapsed_s);
+  j.EndObject();
+  json_text << "\n";
+  return json_text.str();
+}
+
 }  // namespace
+
 
 std::string CompareHelp() {
   std::ostringstream h;
@@ -264,169 +488,42 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
   } else {
     RequireEmptyOutputFolder(s.out_dir);
   }
-  const Problem& problem = file.problem;
-  const Airframe& airframe = problem.airframe;
   const std::vector<ControllerEntry> bundled_controllers = LoadControllers(file);
   Text text(s.json ? err : out);
   for (const std::string& note : file.notes) err << "note: " << note << "\n";
-
-  text << "quadtune compare: the paper's experiments for DCLIPID, cascade PID and conventional PID\n"
-       << "problem:    " << problem.name << " (" << file.path.string() << ")\n"
-       << "airframe:   " << airframe.name << " (" << file.airframe_path.string() << ")\n";
-  for (const ControllerEntry& c : bundled_controllers) {
-    std::string name = FamilyTitle(c.family) + ":";
-    name.resize(12, ' ');
-    text << name << c.gains_file << "\n";
-  }
-  text << "worlds:     step and sine on the airframe as it is, no wind, perfect sensors; wind tests as calibrated "
-          "below\n";
-  if (s.quick) {
-    text << "QUICK RUN:  margins from 8 dwells per loop (position loop from 0.2 rad/s)"
-         << (s.tune ? ", tuning capped at 24 + 12 evaluations per family" : "")
-         << "; not the figures to quote\n";
-  }
-  text << "\n";
-  text.Flush();
+  PrintHeader(text, file, s, bundled_controllers);
 
   // The wind-force calibration, with the cascade PID's starting gains (kept for the tuned comparison too).
-  const ControllerEntry& cascade = bundled_controllers[1];
-  const WindCalibration calibration = CalibrateWind(airframe, cascade.params, s.compare);
+  const Airframe& airframe = file.problem.airframe;
+  CompareRun run{.file = file, .s = s, .bundled_controllers = bundled_controllers,
+                 .calibration = CalibrateWind(airframe, bundled_controllers[1].params, s.compare), .bundled = {},
+                 .tunings = {}, .tuned = {}, .tuned_gains_names = {}, .tables = {}, .claims = {}, .tuned_claims = {}};
   {
     std::ostringstream block;
-    PrintCalibration(block, calibration);
+    PrintCalibration(block, run.calibration);
     text << block.str();
     text.Flush();
   }
-  const std::vector<ControllerResults> bundled = RunComparison(airframe, bundled_controllers, calibration, s.compare);
-
-  // --tune: every family with the same cost, budget and seed.
-  std::vector<FamilyTuning> tunings;
-  std::vector<ControllerResults> tuned;
-  std::vector<std::string> tuned_gains_names;
-  if (s.tune) {
-    text << "tuning (the fair version of the comparison): every family with the problem's scenarios, spread, limits "
-            "and optimiser settings, budget "
-         << s.budget_rule << ": " << (s.tuner.run_global ? s.tuner.global.algorithm + " " + std::to_string(s.tuner.global.max_evaluations) : "")
-         << (s.tuner.run_global && s.tuner.run_local ? " + " : "")
-         << (s.tuner.run_local ? s.tuner.local.algorithm + " " + std::to_string(s.tuner.local.max_evaluations) : "")
-         << " evaluations, seed " << s.tuner.global.seed << ", " << s.tuner.threads << " thread(s) per evaluation\n";
-    text.Flush();
-    const bool show_progress = ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
-    std::vector<ControllerEntry> tuned_controllers;
-    for (const ControllerEntry& c : bundled_controllers) {
-      TunerOptions options = s.tuner;
-      SearchProgressLine progress(err, show_progress, options, "tuning " + c.family + ":");
-      options.progress = [&](const TuneProgress& p) { progress.Update(p); };
-      FamilyTuning t;
-      try {
-        t = TuneFamily(problem, c.params, options, s.all_parameters);
-      } catch (const std::invalid_argument& e) {
-        progress.Finish();
-        throw MakeInputError(file.path, 0, "", "a problem every family can be tuned with (" + c.family + ")", e.what());
-      }
-      progress.Finish();
-      const std::string name = c.family + "_tuned.yaml";
-      tuned_gains_names.push_back(name);
-      std::ostringstream block;
-      PrintTuning(block, t, options, (s.out_dir / name).string());
-      text << block.str();
-      text.Flush();
-      tuned_controllers.push_back({.family = c.family, .params = t.tuned, .gains_file = (s.out_dir / name).string()});
-      tunings.push_back(std::move(t));
-    }
-    text << "\n";
-    tuned = RunComparison(airframe, tuned_controllers, calibration, s.compare);
-  }
+  run.bundled = RunComparison(airframe, bundled_controllers, run.calibration, s.compare);
+  if (s.tune) TuneEveryFamily(run, text, err);
 
   // Tables, claims, plots.
   std::vector<ResultSet> sets;
   if (s.tune) {
-    sets = {{"tuned", &tuned}, {"bundled", &bundled}};
+    sets = {{"tuned", &run.tuned}, {"bundled", &run.bundled}};
   } else {
-    sets = {{"sim", &bundled}};
+    sets = {{"sim", &run.bundled}};
   }
-  const MarginLimits limits;
-  const std::vector<Table> tables = BuildTables(sets, calibration, limits);
-  const std::vector<Claim> claims = CheckClaims(bundled);
-  const std::vector<Claim> tuned_claims = s.tune ? CheckClaims(tuned) : std::vector<Claim>{};
-  {
-    std::ostringstream block;
-    if (s.tune) {
-      block << "Columns: <family> tuned = gains tuned above, bundled = the starting gains, paper = the paper's reported "
-               "figure; best = the winner among the tuned gains.\n\n";
-    } else {
-      block << "Columns: <family> sim = simulated here with the starting gains, paper = the paper's reported figure "
-               "(- = not reported); best = the winner in the simulation.\n\n";
-    }
-    for (const Table& t : tables) PrintTable(block, t);
-    const std::map<std::string, int> wins = Wins(tables);
-    block << "Who won (rows of the tables above where a controller did best" << (s.tune ? ", tuned gains" : "") << "): ";
-    bool first = true;
-    for (std::string_view family : kCompareFamilies) {
-      const auto it = wins.find(std::string(family));
-      block << (first ? "" : ", ") << FamilyTitle(std::string(family)) << " " << (it == wins.end() ? 0 : it->second);
-      first = false;
-    }
-    const auto ties = wins.find("tie");
-    block << ", ties " << (ties == wins.end() ? 0 : ties->second) << "\n\n";
-    PrintClaims(block, claims, s.tune ? "The paper's claims against the bundled gains:" : "The paper's claims against this simulation:");
-    if (s.tune) PrintClaims(block, tuned_claims, "The paper's claims against the tuned gains (same budget, cost and seed for all):");
-    text << block.str();
-  }
+  run.tables = BuildTables(sets, run.calibration, MarginLimits{});
+  run.claims = CheckClaims(run.bundled);
+  if (s.tune) run.tuned_claims = CheckClaims(run.tuned);
+  PrintTablesAndClaims(run, text);
 
   // Outputs: everything prepared, then committed together.
   std::vector<PendingFile> files;
-  auto add_text = [&](const std::string& name, const std::string& content) {
-    files.push_back({std::make_unique<OutputFile>(s.out_dir / name, true), name});
-    files.back().file->stream() << content;
-  };
-  for (const Table& t : tables) {
-    std::ostringstream csv;
-    WriteTableCsv(csv, t);
-    add_text(t.id + ".csv", csv.str());
-  }
-  add_text("claims.csv", ClaimsCsv(s.tune ? tuned_claims : claims));
-  if (s.tune) add_text("claims_bundled.csv", ClaimsCsv(claims));
-  add_text("wind_calibration.csv", CalibrationCsv(calibration));
-  add_text("frequency_response.csv", CompareFrequencyResponseCsv(bundled));
-  if (s.tune) add_text("frequency_response_tuned.csv", CompareFrequencyResponseCsv(tuned));
-  if (s.tune) {
-    add_text("tuning.csv", TuningCsv(tunings));
-    for (std::size_t i = 0; i < tunings.size(); ++i) {
-      GainsFile gains;
-      gains.params = tunings[i].tuned;
-      gains.airframe = airframe.name;
-      gains.description = "Tuned by quadtune compare --tune: problem " + problem.name + " (" +
-                          file.path.filename().string() + "), " + tunings[i].rule + "; " +
-                          std::to_string(tunings[i].summary.evaluations) + " evaluations, seed " +
-                          std::to_string(s.tuner.global.seed) + "; cost " + ShortestText(tunings[i].bundled_cost) +
-                          " -> " + ShortestText(tunings[i].summary.best_cost) + ".";
-      add_text(tuned_gains_names[i], GainsYaml(gains));
-    }
-  }
-  std::string plot_warning;
+  AddDataFiles(run, files);
   std::vector<HtmlFigure> html_figures;
-  {
-    std::vector<NamedFigure> figures = CompareFigures(bundled, airframe.name, s.tune ? "bundled gains" : "starting gains", "");
-    if (s.tune) {
-      for (NamedFigure& f : CompareFigures(tuned, airframe.name, "tuned gains", "_tuned")) figures.push_back(std::move(f));
-    }
-    std::vector<PendingFile> plots;
-    try {
-      for (const NamedFigure& f : figures) {
-        for (const char* ext : {".png", ".svg"}) {
-          const std::string name = f.stem + ext;
-          plots.push_back({std::make_unique<OutputFile>(s.out_dir / name, true), name});
-          PlotPanels(f.figure, *plots.back().file);
-        }
-        html_figures.push_back({f.figure.title, DrawnText(*plots.back().file)});
-      }
-      for (PendingFile& p : plots) files.push_back(std::move(p));
-    } catch (const InputError& e) {
-      plot_warning = e.what();
-      html_figures.clear();
-    }
-  }
+  const std::string plot_warning = AddFigureFiles(run, files, html_figures);
   std::vector<std::string> names;
   for (const PendingFile& f : files) names.push_back(f.name);
   names.push_back("report.txt");
@@ -444,71 +541,23 @@ int RunCompare(const std::vector<std::string>& args, std::ostream& out, std::ost
     block << "time:       " << line << (s.quick ? " (quick run)" : "") << "\n";
     text << block.str();
   }
-
-  std::ostringstream json_text;
-  {
-    JsonWriter j(json_text);
-    j.BeginDocument("compare").BoolField("quick", s.quick).BoolField("tuned", s.tune);
-    j.BoolField("all_parameters", s.all_parameters);
-    j.Key("problem").BeginObject().Field("name", problem.name).Field("file", AbsolutePathText(file.path)).EndObject();
-    j.Key("airframe").BeginObject().Field("name", airframe.name).Field("file", AbsolutePathText(file.airframe_path)).EndObject();
-    j.Key("controllers").BeginArray();
-    for (const ControllerEntry& c : bundled_controllers) {
-      j.BeginObject().Field("family", c.family).Field("gains_file", c.gains_file).EndObject();
-    }
-    j.EndArray();
-    j.Key("wind_calibration");
-    WriteCalibrationJson(j, calibration);
-    j.Key("results").BeginObject();
-    j.Key("bundled");
-    WriteResultsJson(j, bundled);
-    if (s.tune) {
-      j.Key("tuned");
-      WriteResultsJson(j, tuned);
-    }
-    j.EndObject();
-    if (s.tune) {
-      j.Key("tuning").BeginObject().Field("budget", s.budget_rule);
-      for (std::size_t i = 0; i < tunings.size(); ++i) {
-        j.Key(tunings[i].family);
-        WriteTuningJson(j, tunings[i], s.tuner, (s.out_dir / tuned_gains_names[i]).string());
-      }
-      j.EndObject();
-    }
-    j.Key("tables").BeginArray();
-    for (const Table& t : tables) WriteTableJson(j, t);
-    j.EndArray();
-    j.Key("wins").BeginObject();
-    for (const auto& [who, n] : Wins(tables)) j.IntegerField(who, n);
-    j.EndObject();
-    j.Key("claims").BeginObject().Key("bundled");
-    WriteClaimsJson(j, claims);
-    if (s.tune) {
-      j.Key("tuned");
-      WriteClaimsJson(j, tuned_claims);
-    }
-    j.EndObject();
-    j.Key("paper");
-    WritePaperJson(j);
-    j.Key("outputs").BeginObject().Field("dir", s.out_dir.string()).Key("files").BeginArray();
-    for (const std::string& n : names) j.String(n);
-    j.EndArray().EndObject();
-    j.Field("plot_warning", plot_warning).Field("wall_time_s", elapsed);
-    j.EndObject();
-    json_text << "\n";
-  }
+  const std::string json_text = CompareJson(run, names, plot_warning, elapsed);
+  auto add_text = [&](const std::string& name, const std::string& content) {
+    files.push_back({std::make_unique<OutputFile>(s.out_dir / name, true), name});
+    files.back().file->stream() << content;
+  };
   add_text("report.txt", text.all());
-  add_text("compare.json", json_text.str());
+  add_text("compare.json", json_text);
   std::vector<std::pair<std::string, const std::vector<Claim>*>> claim_lists = {
-      {s.tune ? "against the bundled gains" : "against this simulation", &claims}};
-  if (s.tune) claim_lists.push_back({"against the tuned gains (same budget, cost and seed for all)", &tuned_claims});
+      {s.tune ? "against the bundled gains" : "against this simulation", &run.claims}};
+  if (s.tune) claim_lists.push_back({"against the tuned gains (same budget, cost and seed for all)", &run.tuned_claims});
   std::vector<HtmlInput> inputs = {{"problem", file.path}, {"airframe", file.airframe_path}};
   for (const ControllerEntry& c : bundled_controllers) inputs.push_back({c.family + " gains", c.gains_file});
   add_text("report.html",
-           CompareHtml(TypedCommand("compare", args), inputs, tables, claim_lists, html_figures, text.all()));
+           CompareHtml(TypedCommand("compare", args), inputs, run.tables, claim_lists, html_figures, text.all()));
   for (PendingFile& f : files) f.file->Commit();
   if (!plot_warning.empty()) err << "warning: plots not drawn: " << plot_warning << "\n";
-  if (s.json) out << json_text.str();
+  if (s.json) out << json_text;
   return kExitOk;
 }
 

@@ -359,6 +359,57 @@ void Json(std::ostream& out, const VehicleIdentificationSummary& s, const Vehicl
   out << "\n";
 }
 
+// The identification's and the replay's options from the command line, checked (a usage error otherwise).
+void ReadVehicleOptions(const po::variables_map& vm, VehicleIdentificationOptions& options,
+                        ReplayOptions& replay_options) {
+  for (const char* key : {"mass", "arm-length"}) {
+    if (vm.count(key) && !(vm[key].as<double>() > 0.0 && std::isfinite(vm[key].as<double>()))) {
+      throw UsageError(std::string("--") + key + ": expected a positive number, found " + Format("%g", vm[key].as<double>()));
+    }
+  }
+  const double horizon_s = vm["horizon"].as<double>();
+  if (!(horizon_s > 0.0 && horizon_s <= 1.0)) throw UsageError(Format("--horizon: expected 0 < S <= 1 s, found %g", horizon_s));
+
+  options.start_s = OptionalDouble(vm, "start", options.start_s);
+  options.end_s = OptionalDouble(vm, "end", options.end_s);
+  options.shared_thrust = !vm["per-rotor-thrust"].as<bool>();
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--start/--end: ") + e.what());
+  }
+  replay_options.start_s = OptionalDouble(vm, "replay-start", options.start_s);
+  replay_options.end_s = OptionalDouble(vm, "replay-end", options.end_s);
+  replay_options.horizon_s = horizon_s;
+}
+
+// The identification over the window, and c_T/m over --thrust-start/--thrust-end when given.
+VehicleIdentificationSummary IdentifyOverWindows(const po::variables_map& vm, const VehicleLog& log,
+                                                 const VehicleIdentificationOptions& options,
+                                                 const std::filesystem::path& log_path) {
+  VehicleIdentificationSummary summary;
+  try {
+    summary = IdentifyVehicle(log, options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(log_path.string() + ": " + OneLine(e.what()));
+  }
+  if (vm.count("thrust-start") || vm.count("thrust-end")) {
+    VehicleIdentificationOptions thrust = options;
+    thrust.start_s = OptionalDouble(vm, "thrust-start", options.start_s);
+    thrust.end_s = OptionalDouble(vm, "thrust-end", options.end_s);
+    thrust.axes = {false, false, false, true};
+    try {
+      const VehicleIdentificationSummary t = IdentifyVehicle(log, thrust);
+      summary.specific_thrust = t.specific_thrust;
+      summary.axes[static_cast<std::size_t>(VehicleAxis::kThrust)] = t.axes[static_cast<std::size_t>(VehicleAxis::kThrust)];
+      summary.notes.push_back(Format("c_T/m from the thrust window %.3f .. %.3f s", t.window_start_s, t.window_end_s));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(log_path.string() + ": thrust window: " + OneLine(e.what()));
+    }
+  }
+  return summary;
+}
+
 }  // namespace
 
 int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -372,27 +423,9 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
   if (const std::string name = vm["name"].as<std::string>(); !IsPlainName(name)) {
     throw UsageError("--name: expected " + PlainNameExpected("it names the airframe") + ", found " + Quoted(name));
   }
-  for (const char* key : {"mass", "arm-length"}) {
-    if (vm.count(key) && !(vm[key].as<double>() > 0.0 && std::isfinite(vm[key].as<double>()))) {
-      throw UsageError(std::string("--") + key + ": expected a positive number, found " + Format("%g", vm[key].as<double>()));
-    }
-  }
-  const double horizon_s = vm["horizon"].as<double>();
-  if (!(horizon_s > 0.0 && horizon_s <= 1.0)) throw UsageError(Format("--horizon: expected 0 < S <= 1 s, found %g", horizon_s));
-
   VehicleIdentificationOptions options;
-  options.start_s = OptionalDouble(vm, "start", options.start_s);
-  options.end_s = OptionalDouble(vm, "end", options.end_s);
-  options.shared_thrust = !vm["per-rotor-thrust"].as<bool>();
-  try {
-    options.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--start/--end: ") + e.what());
-  }
   ReplayOptions replay_options;
-  replay_options.start_s = OptionalDouble(vm, "replay-start", options.start_s);
-  replay_options.end_s = OptionalDouble(vm, "replay-end", options.end_s);
-  replay_options.horizon_s = horizon_s;
+  ReadVehicleOptions(vm, options, replay_options);
 
   // Outputs are reserved before any work (an existing file without --force fails now).
   std::optional<std::filesystem::path> folder;
@@ -421,26 +454,7 @@ int RunIdentifyVehicle(const std::vector<std::string>& args, std::ostream& out, 
   };
   const std::filesystem::path log_path = vm["log"].as<std::string>();
   const VehicleLogRead read = read_log(log_path);
-  VehicleIdentificationSummary summary;
-  try {
-    summary = IdentifyVehicle(read.log, options);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(log_path.string() + ": " + OneLine(e.what()));
-  }
-  if (vm.count("thrust-start") || vm.count("thrust-end")) {
-    VehicleIdentificationOptions thrust = options;
-    thrust.start_s = OptionalDouble(vm, "thrust-start", options.start_s);
-    thrust.end_s = OptionalDouble(vm, "thrust-end", options.end_s);
-    thrust.axes = {false, false, false, true};
-    try {
-      const VehicleIdentificationSummary t = IdentifyVehicle(read.log, thrust);
-      summary.specific_thrust = t.specific_thrust;
-      summary.axes[static_cast<std::size_t>(VehicleAxis::kThrust)] = t.axes[static_cast<std::size_t>(VehicleAxis::kThrust)];
-      summary.notes.push_back(Format("c_T/m from the thrust window %.3f .. %.3f s", t.window_start_s, t.window_end_s));
-    } catch (const std::invalid_argument& e) {
-      throw InputError(log_path.string() + ": thrust window: " + OneLine(e.what()));
-    }
-  }
+  VehicleIdentificationSummary summary = IdentifyOverWindows(vm, read.log, options, log_path);
   std::string report_text = summary.FullReport();
   if (!summary.usable()) {
     text << report_text;

@@ -411,6 +411,264 @@ MotorLogRequest WithBlackboxColumns(const std::filesystem::path& path, MotorLogR
   return request;
 }
 
+// The units and the window of a request, checked before the file is read.
+void CheckRequest(const MotorLogRequest& request) {
+  CheckUnit("--time-unit", request.time_unit, {"s", "ms", "us"});
+  CheckUnit("--command-unit", request.command_unit, {"pwm_us", "dshot", "normalized"});
+  CheckUnit("--speed-unit", request.speed_unit, {"rpm", "rad_s", "erpm", "erpm100"});
+  if (!request.command_columns.empty() && !request.speed_columns.empty() &&
+      request.command_columns.size() != request.speed_columns.size()) {
+    throw UsageError("--command and --speed: expected one speed column per command column, found " +
+                     std::to_string(request.command_columns.size()) + " and " +
+                     std::to_string(request.speed_columns.size()));
+  }
+  if (request.start_s && request.end_s && !(*request.start_s < *request.end_s)) {
+    throw UsageError("--start/--end: expected start < end, found " + ShortestText(*request.start_s) + " and " +
+                     ShortestText(*request.end_s));
+  }
+}
+
+// Which column is the time and which are each motor's command and speed.
+struct ColumnRoles {
+  int time = -1;
+  std::vector<int> commands, speeds;
+};
+
+// The log's kind (blackbox CSV, RCbenchmark/Tyto export, any CSV with named columns) and its columns' roles;
+// sets log.format and adds what was chosen without being asked to log.notes.
+ColumnRoles ChooseColumns(const std::filesystem::path& path, const Table& t, const MotorLogRequest& request,
+                          bool blackbox, MotorLog& log) {
+  ColumnRoles roles;
+  int rc_time, rc_command, rc_optical, rc_electrical;
+  const bool rcbenchmark = IsRcbenchmark(t, &rc_time, &rc_command, &rc_optical, &rc_electrical);
+  if (request.format == "rcbenchmark" && !rcbenchmark) {
+    throw MakeInputError(path, t.header_line, "",
+                         "an RCbenchmark/Tyto export (columns 'Time (s)', 'ESC signal', 'Motor Optical Speed (...)')",
+                         "the columns " + ColumnList(t));
+  }
+  if (blackbox) {
+    log.format = "blackbox-csv";
+    if (request.command_columns.empty() || request.speed_columns.empty()) {
+      throw MakeInputError(path, t.header_line, "", "a blackbox CSV with motor[i] and eRPM[i] (or omega) columns",
+                           "the columns " + ColumnList(t));
+    }
+  } else if (request.format == "csv" || (request.format == "auto" && !rcbenchmark)) {
+    log.format = "csv";
+    if (request.time_column.empty() || request.command_columns.empty() || request.speed_columns.empty()) {
+      if (request.format == "auto") {
+        throw MakeInputError(path, t.header_line, "",
+                             "an RCbenchmark/Tyto export, or --time, --command and --speed naming columns of any CSV",
+                             "no such export; the columns are " + ColumnList(t));
+      }
+      throw UsageError("--format csv: expected --time, --command and --speed naming the columns");
+    }
+  } else {
+    log.format = "rcbenchmark";
+    roles.time = rc_time;
+    roles.commands = {rc_command};
+  }
+  if (!request.time_column.empty()) roles.time = FindColumn(t, request.time_column, "--time");
+  if (!request.command_columns.empty()) {
+    roles.commands.clear();
+    for (const std::string& c : request.command_columns) roles.commands.push_back(FindColumn(t, c, "--command"));
+  }
+  if (!request.speed_columns.empty()) {
+    for (const std::string& c : request.speed_columns) roles.speeds.push_back(FindColumn(t, c, "--speed"));
+  } else {
+    // RCbenchmark: the optical sensor unless it is all zero (SO_V5's electrical column is all zero).
+    const bool optical_zero = rc_optical < 0 || AllZero(t, rc_optical);
+    const bool electrical_zero = rc_electrical < 0 || AllZero(t, rc_electrical);
+    int chosen = rc_optical >= 0 ? rc_optical : rc_electrical;
+    if (optical_zero && !electrical_zero) {
+      chosen = rc_electrical;
+      log.notes.push_back("speed: " + t.header[chosen] + " (the optical speed column is all zero)");
+    }
+    roles.speeds = {chosen};
+  }
+  if (roles.commands.size() != roles.speeds.size()) {
+    throw UsageError("--command and --speed: expected one speed column per command column, found " +
+                     std::to_string(roles.commands.size()) + " and " + std::to_string(roles.speeds.size()));
+  }
+  CheckOneRolePerColumn(t, roles.time, roles.commands, roles.speeds);
+  if (request.motor) {
+    if (*request.motor < 0 || *request.motor >= static_cast<int>(roles.commands.size())) {
+      throw UsageError("--motor: expected an index 0.." + std::to_string(roles.commands.size() - 1) +
+                       " into the command/speed columns, found " + std::to_string(*request.motor));
+    }
+    roles.commands = {roles.commands[*request.motor]};
+    roles.speeds = {roles.speeds[*request.motor]};
+  }
+  for (std::size_t m = 0; m < roles.speeds.size(); ++m) {
+    if (AllZero(t, roles.speeds[m])) ThrowAllZero(t, roles.speeds[m], "--speed", roles.speeds);
+  }
+  return roles;
+}
+
+// The time and speed units: given, else from the header, else assumed (and said so).
+void ChooseTimeAndSpeedUnits(const Table& t, const ColumnRoles& roles, const MotorLogRequest& request, MotorLog& log) {
+  log.time_unit = request.time_unit;
+  if (log.time_unit.empty()) {
+    log.time_unit = TimeUnitFromHeader(HeaderUnit(t.header[roles.time]));
+    if (log.time_unit.empty()) {
+      log.time_unit = "s";
+      log.notes.push_back("time unit: none in the header " + Quoted(t.header[roles.time]) + ", assumed s (--time-unit)");
+    }
+  }
+  log.speed_unit = request.speed_unit;
+  if (log.speed_unit.empty()) {
+    std::string unit;
+    for (const int s : roles.speeds) {
+      const std::string u = SpeedUnitFromHeader(HeaderUnit(t.header[s]));
+      if (!u.empty() && !unit.empty() && u != unit) {
+        throw UsageError("--speed: the speed columns carry different units (" + unit + ", " + u +
+                         "); pass --speed-unit");
+      }
+      if (!u.empty()) unit = u;
+    }
+    log.speed_unit = unit.empty() ? "rad_s" : unit;
+    if (unit.empty()) {
+      log.notes.push_back("speed unit: none in the header " + Quoted(t.header[roles.speeds[0]]) +
+                          ", assumed rad/s (--speed-unit)");
+    }
+  }
+  if ((log.speed_unit == "erpm" || log.speed_unit == "erpm100") && request.poles <= 0) {
+    throw UsageError("--speed-unit " + log.speed_unit +
+                     ": expected --poles N (the motor's magnet count, Betaflight motor_poles, e.g. 14), found none");
+  }
+}
+
+// Every row's time [s] (NaN for a row without one) and line, and each motor's command and speed as logged.
+struct RawSamples {
+  std::vector<double> times;
+  std::vector<int> lines;
+  std::vector<OptionalColumn> commands, speeds;
+};
+
+// A row without a time is skipped (and counted in log.notes); time must never go back.
+RawSamples ReadSamples(const std::filesystem::path& path, const Table& t, const ColumnRoles& roles, MotorLog& log) {
+  const double time_scale = TimeScale(log.time_unit);
+  RawSamples raw;
+  raw.commands.resize(roles.commands.size());
+  raw.speeds.resize(roles.speeds.size());
+  raw.times.reserve(t.rows.size());
+  raw.lines.reserve(t.rows.size());
+  for (OptionalColumn& column : raw.commands) column.Reserve(t.rows.size());
+  for (OptionalColumn& column : raw.speeds) column.Reserve(t.rows.size());
+  int no_time = 0;
+  double previous = -INFINITY;
+  int previous_line = 0;
+  for (const Row& row : t.rows) {
+    const std::optional<double> tv = Cell(t, row, roles.time);
+    for (std::size_t m = 0; m < roles.commands.size(); ++m) {
+      raw.commands[m].push_back(Cell(t, row, roles.commands[m]));
+      raw.speeds[m].push_back(Cell(t, row, roles.speeds[m]));
+    }
+    if (!tv) {
+      ++no_time;
+      for (std::size_t m = 0; m < roles.commands.size(); ++m) raw.commands[m].ResetBack();
+      raw.times.push_back(NAN);
+      raw.lines.push_back(row.line);
+      continue;
+    }
+    const double seconds = *tv * time_scale;
+    if (seconds < previous) {
+      throw MakeCellError(path, row.line, roles.time + 1, "column " + Quoted(t.header[roles.time], 48),
+                          "time that never goes back",
+                          ShortestText(*tv) + " after " + ShortestText(previous / time_scale) + " (line " +
+                              std::to_string(previous_line) + ")");
+    }
+    previous = seconds;
+    previous_line = row.line;
+    raw.times.push_back(seconds);
+    raw.lines.push_back(row.line);
+  }
+  if (no_time > 0) log.notes.push_back(std::to_string(no_time) + " rows without a time skipped");
+  return raw;
+}
+
+// The command unit: given, else "us" in a header, else recognised from the values (and said so).
+void ChooseCommandUnit(const std::filesystem::path& path, const Table& t, const ColumnRoles& roles,
+                       const RawSamples& raw, const MotorLogRequest& request, MotorLog& log) {
+  log.command_unit = request.command_unit;
+  if (!log.command_unit.empty()) return;
+  for (const int c : roles.commands) {
+    if (HeaderUnit(t.header[c]) == "us") log.command_unit = "pwm_us";
+  }
+  if (!log.command_unit.empty()) return;
+  double lo = INFINITY, hi = -INFINITY;
+  for (const OptionalColumn& column : raw.commands) {
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      if (const std::optional<double> v = column[i]) lo = std::min(lo, *v), hi = std::max(hi, *v);
+    }
+  }
+  if (!std::isfinite(lo)) {
+    throw MakeInputError(path, t.header_line, "--command " + Quoted(t.header[roles.commands[0]]), "command values",
+                         "an empty column");
+  }
+  if (lo >= 0.0 && hi <= 1.0) {
+    log.command_unit = "normalized";
+  } else if (lo >= 800.0 && hi <= 2200.0) {
+    log.command_unit = "pwm_us";
+  } else if (lo >= 0.0 && hi <= 2047.0) {
+    log.command_unit = "dshot";
+  } else {
+    throw MakeInputError(path, t.header_line, "--command " + Quoted(t.header[roles.commands[0]]),
+                         "values of PWM 800..2200 us, DShot 0..2047 or normalised 0..1 (or pass --command-unit)",
+                         "values from " + ShortestText(lo) + " to " + ShortestText(hi));
+  }
+  log.notes.push_back("command unit: " + log.command_unit + ", recognised from the values " + ShortestText(lo) + ".." +
+                      ShortestText(hi) + " (--command-unit to override)");
+}
+
+// Motor m's samples in SI units inside the window; a sample without command or speed is skipped (and counted),
+// a value beyond what a motor can do is refused at its cell.
+MotorChannel BuildChannel(const std::filesystem::path& path, const Table& t, const ColumnRoles& roles, std::size_t m,
+                          const RawSamples& raw, const MotorLogRequest& request, MotorLog& log) {
+  const double speed_scale = log.speed_unit == "rpm"    ? 2.0 * std::numbers::pi / 60.0
+                             : log.speed_unit == "erpm" ? 2.0 * std::numbers::pi / 60.0 / (request.poles / 2)
+                             : log.speed_unit == "erpm100"
+                                 ? logs::BlackboxErpmFieldToRadPerSecond(1.0, request.poles)
+                                 : 1.0;
+  MotorChannel channel;
+  channel.name = t.header[roles.speeds[m]];
+  int skipped = 0, outside = 0;
+  for (std::size_t i = 0; i < raw.times.size(); ++i) {
+    if (std::isnan(raw.times[i])) continue;
+    if ((request.start_s && raw.times[i] < *request.start_s) || (request.end_s && raw.times[i] > *request.end_s)) {
+      ++outside;
+      continue;
+    }
+    if (!raw.commands[m][i] || !raw.speeds[m][i]) {
+      ++skipped;
+      continue;
+    }
+    bool driven = true;
+    const double throttle = ThrottleFromCommand(*raw.commands[m][i], log.command_unit, &driven);
+    const double speed = *raw.speeds[m][i] * speed_scale;
+    for (const auto& [column, option, beyond] :
+         {std::tuple(roles.commands[m], "--command", ThrottleBeyondLimit(*raw.commands[m][i], log.command_unit)),
+          std::tuple(roles.speeds[m], "--speed", RotorSpeedBeyondLimit(*raw.speeds[m][i], log.speed_unit, speed_scale))}) {
+      if (beyond.empty()) continue;
+      throw InputError(path.string() + ":" + std::to_string(raw.lines[i]) + ":" + std::to_string(column + 1) +
+                       ": column " + Quoted(t.header[column], 48) + " (" + option + "): " + beyond);
+    }
+    channel.time_s.push_back(raw.times[i]);
+    channel.throttle.push_back(throttle);
+    channel.driven.push_back(driven);
+    channel.speed_rad_s.push_back(speed);
+  }
+  if (skipped > 0) {
+    log.notes.push_back(channel.name + ": " + std::to_string(skipped) + " samples with an empty command or speed cell skipped");
+  }
+  if (channel.time_s.size() < 2) {
+    throw MakeInputError(path, t.header_line, "--speed " + Quoted(channel.name),
+                         "at least two samples with time, command and speed" +
+                             std::string(request.start_s || request.end_s ? " within --start/--end" : ""),
+                         std::to_string(channel.time_s.size()) +
+                             (outside > 0 ? " (" + std::to_string(outside) + " outside the window)" : ""));
+  }
+  return channel;
+}
 }  // namespace
 
 MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& original_request) {
@@ -432,238 +690,21 @@ MotorLog ReadMotorLog(const std::filesystem::path& path, const MotorLogRequest& 
   if (flight_log == logs::LogFormat::kUlog || flight_log == logs::LogFormat::kDataflash) {
     return ReadFlightLogMotors(path, flight_log, original_request);
   }
-  std::vector<std::string> blackbox_notes;
-  const MotorLogRequest request = flight_log == logs::LogFormat::kBlackboxCsv
-                                      ? WithBlackboxColumns(path, original_request, blackbox_notes)
-                                      : original_request;
-  CheckUnit("--time-unit", request.time_unit, {"s", "ms", "us"});
-  CheckUnit("--command-unit", request.command_unit, {"pwm_us", "dshot", "normalized"});
-  CheckUnit("--speed-unit", request.speed_unit, {"rpm", "rad_s", "erpm", "erpm100"});
-  if (!request.command_columns.empty() && !request.speed_columns.empty() &&
-      request.command_columns.size() != request.speed_columns.size()) {
-    throw UsageError("--command and --speed: expected one speed column per command column, found " +
-                     std::to_string(request.command_columns.size()) + " and " +
-                     std::to_string(request.speed_columns.size()));
-  }
-  if (request.start_s && request.end_s && !(*request.start_s < *request.end_s)) {
-    throw UsageError("--start/--end: expected start < end, found " + ShortestText(*request.start_s) + " and " +
-                     ShortestText(*request.end_s));
-  }
-  const Table t = ReadTable(path, request.max_log_bytes);
+  const bool blackbox = flight_log == logs::LogFormat::kBlackboxCsv;
   MotorLog log;
+  const MotorLogRequest request = blackbox ? WithBlackboxColumns(path, original_request, log.notes) : original_request;
+  CheckRequest(request);
+  const Table t = ReadTable(path, request.max_log_bytes);
   log.path = path;
   log.rows = static_cast<int>(t.rows.size());
-  int time = -1;
-  std::vector<int> commands, speeds;
-  int rc_time, rc_command, rc_optical, rc_electrical;
-  const bool rcbenchmark = IsRcbenchmark(t, &rc_time, &rc_command, &rc_optical, &rc_electrical);
-  if (request.format == "rcbenchmark" && !rcbenchmark) {
-    throw MakeInputError(path, t.header_line, "",
-                         "an RCbenchmark/Tyto export (columns 'Time (s)', 'ESC signal', 'Motor Optical Speed (...)')",
-                         "the columns " + ColumnList(t));
-  }
-  log.notes = blackbox_notes;
-  if (flight_log == logs::LogFormat::kBlackboxCsv) {
-    log.format = "blackbox-csv";
-    if (request.command_columns.empty() || request.speed_columns.empty()) {
-      throw MakeInputError(path, t.header_line, "", "a blackbox CSV with motor[i] and eRPM[i] (or omega) columns",
-                           "the columns " + ColumnList(t));
-    }
-  } else if (request.format == "csv" || (request.format == "auto" && !rcbenchmark)) {
-    log.format = "csv";
-    if (request.time_column.empty() || request.command_columns.empty() || request.speed_columns.empty()) {
-      if (request.format == "auto") {
-        throw MakeInputError(path, t.header_line, "",
-                             "an RCbenchmark/Tyto export, or --time, --command and --speed naming columns of any CSV",
-                             "no such export; the columns are " + ColumnList(t));
-      }
-      throw UsageError("--format csv: expected --time, --command and --speed naming the columns");
-    }
-  } else {
-    log.format = "rcbenchmark";
-    time = rc_time;
-    commands = {rc_command};
-  }
-  if (!request.time_column.empty()) time = FindColumn(t, request.time_column, "--time");
-  if (!request.command_columns.empty()) {
-    commands.clear();
-    for (const std::string& c : request.command_columns) commands.push_back(FindColumn(t, c, "--command"));
-  }
-  if (!request.speed_columns.empty()) {
-    for (const std::string& c : request.speed_columns) speeds.push_back(FindColumn(t, c, "--speed"));
-  } else {
-    // RCbenchmark: the optical sensor unless it is all zero (SO_V5's electrical column is all zero).
-    const bool optical_zero = rc_optical < 0 || AllZero(t, rc_optical);
-    const bool electrical_zero = rc_electrical < 0 || AllZero(t, rc_electrical);
-    int chosen = rc_optical >= 0 ? rc_optical : rc_electrical;
-    if (optical_zero && !electrical_zero) {
-      chosen = rc_electrical;
-      log.notes.push_back("speed: " + t.header[chosen] + " (the optical speed column is all zero)");
-    }
-    speeds = {chosen};
-  }
-  if (commands.size() != speeds.size()) {
-    throw UsageError("--command and --speed: expected one speed column per command column, found " +
-                     std::to_string(commands.size()) + " and " + std::to_string(speeds.size()));
-  }
-  CheckOneRolePerColumn(t, time, commands, speeds);
-  if (request.motor) {
-    if (*request.motor < 0 || *request.motor >= static_cast<int>(commands.size())) {
-      throw UsageError("--motor: expected an index 0.." + std::to_string(commands.size() - 1) +
-                       " into the command/speed columns, found " + std::to_string(*request.motor));
-    }
-    commands = {commands[*request.motor]};
-    speeds = {speeds[*request.motor]};
-  }
-  for (std::size_t m = 0; m < speeds.size(); ++m) {
-    if (AllZero(t, speeds[m])) ThrowAllZero(t, speeds[m], "--speed", speeds);
-  }
-  log.time_column = t.header[time];
-
-  // Units: given, else from the header, else recognised (and said so).
-  log.time_unit = request.time_unit;
-  if (log.time_unit.empty()) {
-    log.time_unit = TimeUnitFromHeader(HeaderUnit(t.header[time]));
-    if (log.time_unit.empty()) {
-      log.time_unit = "s";
-      log.notes.push_back("time unit: none in the header " + Quoted(t.header[time]) + ", assumed s (--time-unit)");
-    }
-  }
-  log.speed_unit = request.speed_unit;
-  if (log.speed_unit.empty()) {
-    std::string unit;
-    for (const int s : speeds) {
-      const std::string u = SpeedUnitFromHeader(HeaderUnit(t.header[s]));
-      if (!u.empty() && !unit.empty() && u != unit) {
-        throw UsageError("--speed: the speed columns carry different units (" + unit + ", " + u +
-                         "); pass --speed-unit");
-      }
-      if (!u.empty()) unit = u;
-    }
-    log.speed_unit = unit.empty() ? "rad_s" : unit;
-    if (unit.empty()) {
-      log.notes.push_back("speed unit: none in the header " + Quoted(t.header[speeds[0]]) + ", assumed rad/s (--speed-unit)");
-    }
-  }
-  if ((log.speed_unit == "erpm" || log.speed_unit == "erpm100") && request.poles <= 0) {
-    throw UsageError("--speed-unit " + log.speed_unit +
-                     ": expected --poles N (the motor's magnet count, Betaflight motor_poles, e.g. 14), found none");
-  }
-
-  // Samples: a row without a time is skipped; a motor's sample without command or speed is skipped.
-  const double time_scale = TimeScale(log.time_unit);
-  std::vector<double> times;
-  std::vector<int> lines;
-  std::vector<OptionalColumn> raw_commands(commands.size()), raw_speeds(speeds.size());
-  times.reserve(t.rows.size());
-  lines.reserve(t.rows.size());
-  for (OptionalColumn& column : raw_commands) column.Reserve(t.rows.size());
-  for (OptionalColumn& column : raw_speeds) column.Reserve(t.rows.size());
-  int no_time = 0;
-  double previous = -INFINITY;
-  int previous_line = 0;
-  for (const Row& row : t.rows) {
-    const std::optional<double> tv = Cell(t, row, time);
-    for (std::size_t m = 0; m < commands.size(); ++m) {
-      raw_commands[m].push_back(Cell(t, row, commands[m]));
-      raw_speeds[m].push_back(Cell(t, row, speeds[m]));
-    }
-    if (!tv) {
-      ++no_time;
-      for (std::size_t m = 0; m < commands.size(); ++m) raw_commands[m].ResetBack();
-      times.push_back(NAN);
-      lines.push_back(row.line);
-      continue;
-    }
-    const double seconds = *tv * time_scale;
-    if (seconds < previous) {
-      throw MakeCellError(path, row.line, time + 1, "column " + Quoted(t.header[time], 48), "time that never goes back",
-                          ShortestText(*tv) + " after " + ShortestText(previous / time_scale) + " (line " +
-                              std::to_string(previous_line) + ")");
-    }
-    previous = seconds;
-    previous_line = row.line;
-    times.push_back(seconds);
-    lines.push_back(row.line);
-  }
-  if (no_time > 0) log.notes.push_back(std::to_string(no_time) + " rows without a time skipped");
-
-  log.command_unit = request.command_unit;
-  if (log.command_unit.empty()) {
-    for (const int c : commands) {
-      if (HeaderUnit(t.header[c]) == "us") log.command_unit = "pwm_us";
-    }
-    if (log.command_unit.empty()) {
-      double lo = INFINITY, hi = -INFINITY;
-      for (const OptionalColumn& column : raw_commands) {
-        for (std::size_t i = 0; i < column.size(); ++i) {
-          if (const std::optional<double> v = column[i]) lo = std::min(lo, *v), hi = std::max(hi, *v);
-        }
-      }
-      if (!std::isfinite(lo)) {
-        throw MakeInputError(path, t.header_line, "--command " + Quoted(t.header[commands[0]]), "command values",
-                             "an empty column");
-      }
-      if (lo >= 0.0 && hi <= 1.0) {
-        log.command_unit = "normalized";
-      } else if (lo >= 800.0 && hi <= 2200.0) {
-        log.command_unit = "pwm_us";
-      } else if (lo >= 0.0 && hi <= 2047.0) {
-        log.command_unit = "dshot";
-      } else {
-        throw MakeInputError(path, t.header_line, "--command " + Quoted(t.header[commands[0]]),
-                             "values of PWM 800..2200 us, DShot 0..2047 or normalised 0..1 (or pass --command-unit)",
-                             "values from " + ShortestText(lo) + " to " + ShortestText(hi));
-      }
-      log.notes.push_back("command unit: " + log.command_unit + ", recognised from the values " + ShortestText(lo) +
-                          ".." + ShortestText(hi) + " (--command-unit to override)");
-    }
-  }
-
-  const double speed_scale = log.speed_unit == "rpm"    ? 2.0 * std::numbers::pi / 60.0
-                             : log.speed_unit == "erpm" ? 2.0 * std::numbers::pi / 60.0 / (request.poles / 2)
-                             : log.speed_unit == "erpm100"
-                                 ? logs::BlackboxErpmFieldToRadPerSecond(1.0, request.poles)
-                                 : 1.0;
-  for (std::size_t m = 0; m < commands.size(); ++m) {
-    MotorChannel channel;
-    channel.name = t.header[speeds[m]];
-    int skipped = 0, outside = 0;
-    for (std::size_t i = 0; i < times.size(); ++i) {
-      if (std::isnan(times[i])) continue;
-      if ((request.start_s && times[i] < *request.start_s) || (request.end_s && times[i] > *request.end_s)) {
-        ++outside;
-        continue;
-      }
-      if (!raw_commands[m][i] || !raw_speeds[m][i]) {
-        ++skipped;
-        continue;
-      }
-      bool driven = true;
-      const double throttle = ThrottleFromCommand(*raw_commands[m][i], log.command_unit, &driven);
-      const double speed = *raw_speeds[m][i] * speed_scale;
-      for (const auto& [column, option, beyond] :
-           {std::tuple(commands[m], "--command", ThrottleBeyondLimit(*raw_commands[m][i], log.command_unit)),
-            std::tuple(speeds[m], "--speed", RotorSpeedBeyondLimit(*raw_speeds[m][i], log.speed_unit, speed_scale))}) {
-        if (beyond.empty()) continue;
-        throw InputError(path.string() + ":" + std::to_string(lines[i]) + ":" + std::to_string(column + 1) + ": column " +
-                         Quoted(t.header[column], 48) + " (" + option + "): " + beyond);
-      }
-      channel.time_s.push_back(times[i]);
-      channel.throttle.push_back(throttle);
-      channel.driven.push_back(driven);
-      channel.speed_rad_s.push_back(speed);
-    }
-    if (skipped > 0) {
-      log.notes.push_back(channel.name + ": " + std::to_string(skipped) + " samples with an empty command or speed cell skipped");
-    }
-    if (channel.time_s.size() < 2) {
-      throw MakeInputError(path, t.header_line, "--speed " + Quoted(channel.name),
-                           "at least two samples with time, command and speed" +
-                               std::string(request.start_s || request.end_s ? " within --start/--end" : ""),
-                           std::to_string(channel.time_s.size()) + (outside > 0 ? " (" + std::to_string(outside) + " outside the window)" : ""));
-    }
-    log.command_columns.push_back(t.header[commands[m]]);
+  const ColumnRoles roles = ChooseColumns(path, t, request, blackbox, log);
+  log.time_column = t.header[roles.time];
+  ChooseTimeAndSpeedUnits(t, roles, request, log);
+  const RawSamples raw = ReadSamples(path, t, roles, log);
+  ChooseCommandUnit(path, t, roles, raw, request, log);
+  for (std::size_t m = 0; m < roles.commands.size(); ++m) {
+    MotorChannel channel = BuildChannel(path, t, roles, m, raw, request, log);
+    log.command_columns.push_back(t.header[roles.commands[m]]);
     log.speed_columns.push_back(channel.name);
     log.channels.push_back(std::move(channel));
   }

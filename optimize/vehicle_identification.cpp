@@ -639,26 +639,11 @@ Eigen::Vector3d VehicleModel::AngularAcceleration(const Eigen::Vector3d& w, cons
   return a;
 }
 
-VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const VehicleIdentificationOptions& o) {
-  const Clock::time_point started = Clock::now();
-  try {
-    o.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("vehicle identification options: ") + e.what());
-  }
-  double dt = 0.0;
-  CheckLog(log, o.axes[3], dt);
-  if (o.derivative_cutoff_hz >= 0.5 / dt) {
-    throw std::invalid_argument(Format("vehicle identification options: derivative_cutoff_hz %g Hz is not below the "
-                                       "log's Nyquist frequency %g Hz",
-                                       o.derivative_cutoff_hz, 0.5 / dt));
-  }
-  const int n = static_cast<int>(log.time_s.size());
-  VehicleIdentificationSummary s;
-  s.sample_interval_s = dt;
-  s.gyro_lowpass_delay_s = Pt1TimeConstant(log.gyro_lowpass_cutoff_hz);
+namespace {
 
-  // --- names and units of every parameter
+// The name and unit of every parameter, what no log can determine, and the filters' note.
+void NameVehicleParameters(VehicleIdentificationSummary& s, const VehicleIdentificationOptions& o,
+                           const VehicleLog& log) {
   const char* axis_names[3] = {"roll", "pitch", "yaw"};
   for (int a = 0; a < 3; ++a) {
     for (int i = 0; i < 4; ++i) {
@@ -694,9 +679,13 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
                            "out of the estimates), then every signal a 2nd-order Butterworth at %g Hz, then central "
                            "differences for the derivatives and (x- + 2x + x+)/4 for the rest",
                            log.gyro_lowpass_cutoff_hz, 1e3 * s.gyro_lowpass_delay_s, o.derivative_cutoff_hz));
+}
 
-  // --- the window rows
-  const Biquad h = Butterworth(o.derivative_cutoff_hz, dt);
+// The rows of the log the equations use: inside [start_s, end_s], after the filters settle, and far enough
+// from both ends for the rotor-delay search.
+std::vector<int> WindowRows(const VehicleLog& log, const VehicleIdentificationOptions& o, double dt, const Biquad& h,
+                            VehicleIdentificationSummary& s) {
+  const int n = static_cast<int>(log.time_s.size());
   const int settle = SettlingSamples(h) + static_cast<int>(std::ceil(5.0 * s.gyro_lowpass_delay_s / dt));
   const int delay_margin = o.fit_rotor_delay ? static_cast<int>(std::ceil(o.rotor_delay_max_s / dt)) + 1 : 0;
   int first = n, last = -1;
@@ -722,22 +711,47 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
   s.notes.push_back(Format("window %.4f .. %.4f s (%zu samples); the first %d samples of the asked window are the "
                            "filters' settling",
                            s.window_start_s, s.window_end_s, rows.size(), settle));
+  return rows;
+}
 
-  // --- filtered signals
-  const double fc = log.gyro_lowpass_cutoff_hz;
-  auto smooth = [&](const Series& x) { return Average3(Lowpass(x, h)); };
-  auto derive = [&](const Series& x) { return CentralDifference(Lowpass(x, h), dt); };
-  auto product = [](const Series& a, const Series& b, double sign) {
-    Series p(a.size());
-    for (std::size_t k = 0; k < a.size(); ++k) p[k] = sign * a[k] * b[k];
-    return p;
-  };
-  std::array<Series, 3> y;
+// a·b·sign, sample by sample.
+Series Product(const Series& a, const Series& b, double sign) {
+  Series p(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) p[k] = sign * a[k] * b[k];
+  return p;
+}
+
+// The log's signals through the regressors' filters: the gyro's PT1 on the rotor speeds and the specific force
+// (so that the gyro's delay stays out of the estimates), then every signal a 2nd-order Butterworth, then central
+// differences for the derivatives and (x- + 2x + x+)/4 for the rest.
+struct FilteredSignals {
+  Biquad h;
+  double dt = 0.0;
+  double gyro_cutoff_hz = 0.0;
+  int n = 0;
+  std::array<Series, 3> gyro;  // the measured body rates p, q, r (unfiltered)
+  std::array<Series, 4> speed_pt1, squared_smooth, rate_smooth;  // Ω_i through the PT1; Ω_i², Ω̇_i filtered
+  Series ones, speed_sum;                                        // 1; Σ Ω_i through the PT1
+  // The six products of rates (p², q², r², q r, r p, p q), filtered like every regressor; the diagonal model's
+  // ω_b ω_c are the last three.
+  std::array<Series, 6> products;
+  std::array<Series, 3> rate_pairs;
+
+  [[nodiscard]] Series Smooth(const Series& x) const { return Average3(Lowpass(x, h)); }
+  [[nodiscard]] Series Derive(const Series& x) const { return CentralDifference(Lowpass(x, h), dt); }
+};
+
+FilteredSignals FilterSignals(const VehicleLog& log, const Biquad& h, double dt) {
+  FilteredSignals f;
+  f.h = h;
+  f.dt = dt;
+  f.gyro_cutoff_hz = log.gyro_lowpass_cutoff_hz;
+  const int n = f.n = static_cast<int>(log.time_s.size());
+  const double fc = f.gyro_cutoff_hz;
   for (int a = 0; a < 3; ++a) {
-    y[a].resize(static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k) y[a][static_cast<std::size_t>(k)] = log.gyro_B_rad_s[static_cast<std::size_t>(k)][a];
+    f.gyro[a].resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) f.gyro[a][static_cast<std::size_t>(k)] = log.gyro_B_rad_s[static_cast<std::size_t>(k)][a];
   }
-  std::array<Series, 4> speed_pt1, squared_smooth, rate_smooth;
   for (int i = 0; i < 4; ++i) {
     Series speed(static_cast<std::size_t>(n)), squared(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) {
@@ -745,43 +759,34 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       speed[static_cast<std::size_t>(k)] = w;
       squared[static_cast<std::size_t>(k)] = w * w;
     }
-    speed_pt1[i] = Pt1(speed, fc, dt);
-    squared_smooth[i] = smooth(Pt1(squared, fc, dt));
-    rate_smooth[i] = derive(speed_pt1[i]);
+    f.speed_pt1[i] = Pt1(speed, fc, dt);
+    f.squared_smooth[i] = f.Smooth(Pt1(squared, fc, dt));
+    f.rate_smooth[i] = f.Derive(f.speed_pt1[i]);
   }
-  const Series ones(static_cast<std::size_t>(n), 1.0);
-  Series speed_sum(static_cast<std::size_t>(n), 0.0);
+  f.ones.assign(static_cast<std::size_t>(n), 1.0);
+  f.speed_sum.assign(static_cast<std::size_t>(n), 0.0);
   for (int i = 0; i < 4; ++i) {
-    for (int k = 0; k < n; ++k) speed_sum[static_cast<std::size_t>(k)] += speed_pt1[i][static_cast<std::size_t>(k)];
+    for (int k = 0; k < n; ++k) f.speed_sum[static_cast<std::size_t>(k)] += f.speed_pt1[i][static_cast<std::size_t>(k)];
   }
-  // The six products of rates (p², q², r², q r, r p, p q), filtered like every regressor; the diagonal model's
-  // ω_b ω_c are the last three.
-  const std::array<Series, 6> products = {smooth(product(y[0], y[0], 1.0)), smooth(product(y[1], y[1], 1.0)),
-                                          smooth(product(y[2], y[2], 1.0)), smooth(product(y[1], y[2], 1.0)),
-                                          smooth(product(y[2], y[0], 1.0)), smooth(product(y[0], y[1], 1.0))};
-  const std::array<Series, 3> rate_pairs = {products[3], products[4], products[5]};
+  const std::array<Series, 3>& y = f.gyro;
+  f.products = {f.Smooth(Product(y[0], y[0], 1.0)), f.Smooth(Product(y[1], y[1], 1.0)), f.Smooth(Product(y[2], y[2], 1.0)),
+                f.Smooth(Product(y[1], y[2], 1.0)), f.Smooth(Product(y[2], y[0], 1.0)), f.Smooth(Product(y[0], y[1], 1.0))};
+  f.rate_pairs = {f.products[3], f.products[4], f.products[5]};
+  return f;
+}
 
-  std::array<Equation, 4> eq;
-  for (int a = 0; a < 4; ++a) {
-    eq[a].axis = static_cast<VehicleAxis>(a);
-    eq[a].fit = &s.axes[a];
-  }
-  auto add = [](Equation& e, Series values, bool rotor, VehicleParameter* target, bool droppable = true, int gyro = -1,
-                int rotor_index = -1) {
-    Column c;
-    c.rotor_index = rotor_index;
-    c.values = std::move(values);
-    c.rotor = rotor;
-    c.target = target;
-    c.droppable = droppable;
-    c.gyro_axis = gyro;
-    e.columns.push_back(std::move(c));
-  };
-  // Rotors that do not move in the window determine nothing (their Ω² is a constant, their Ω̇ telemetry noise).
-  std::array<bool, 4> rotor_excited = {true, true, true, true};
-  std::array<std::string, 4> rotor_why;
+// Which rotors move in the window: one that does not determines nothing (its Ω² is a constant, its Ω̇
+// telemetry noise), and its parameters say why.
+struct RotorExcitation {
+  std::array<bool, 4> excited = {true, true, true, true};
+  std::array<std::string, 4> why;
+};
+
+RotorExcitation ExcitationOfRotors(const FilteredSignals& f, const std::vector<int>& rows,
+                                   const VehicleIdentificationOptions& o, VehicleIdentificationSummary& s) {
+  RotorExcitation x;
   for (int i = 0; i < 4; ++i) {
-    const Series filtered = smooth(speed_pt1[i]);
+    const Series filtered = f.Smooth(f.speed_pt1[i]);
     double lo = INFINITY, hi = -INFINITY, mean = 0.0;
     for (int k : rows) {
       lo = std::min(lo, filtered[static_cast<std::size_t>(k)]);
@@ -791,53 +796,26 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
     s.rotor_speed_range_rad_s[i] = hi - lo;
     s.rotor_speed_mean_rad_s[i] = mean;
     if (hi - lo < o.min_rotor_speed_variation * std::fabs(mean)) {
-      rotor_excited[i] = false;
-      rotor_why[i] = Format("not excited: rotor %d's speed varies by only %.0f rad/s (%.1f %% of its mean %.0f rad/s) over the "
+      x.excited[i] = false;
+      x.why[i] = Format("not excited: rotor %d's speed varies by only %.0f rad/s (%.1f %% of its mean %.0f rad/s) over the "
                             "window, under min_rotor_speed_variation = %.0f %%",
                             i, hi - lo, 100.0 * (hi - lo) / std::max(std::fabs(mean), 1e-9), mean, 100.0 * o.min_rotor_speed_variation);
-      s.notes.push_back(rotor_why[i]);
+      s.notes.push_back(x.why[i]);
     }
   }
-  auto prepare = [&](Equation& e) {
-    for (std::size_t j = 0; j < e.columns.size();) {
-      const Column& c = e.columns[j];
-      if (c.rotor_index >= 0 && !rotor_excited[static_cast<std::size_t>(c.rotor_index)]) {
-        c.target->determined = false;
-        c.target->estimate = Estimate{};
-        c.target->why_not = rotor_why[static_cast<std::size_t>(c.rotor_index)];
-        e.columns.erase(e.columns.begin() + static_cast<std::ptrdiff_t>(j));
-      } else {
-        ++j;
-      }
-    }
-    for (Column& c : e.columns) {
-      double sum = 0.0;
-      for (int k : rows) sum += c.values[static_cast<std::size_t>(k)] * c.values[static_cast<std::size_t>(k)];
-      c.scale = sum > 0.0 ? std::sqrt(sum / static_cast<double>(rows.size())) : 1.0;
-    }
-    SelectDetermined(e, rows, n, o.min_independent_excitation);
-    e.active = true;
-  };
+  return x;
+}
 
-  // --- yaw first: its effectiveness tells the spins
-  if (o.axes[2]) {
-    Equation& e = eq[2];
-    e.lhs = derive(y[2]);
-    for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.effectiveness[2][i], true, -1, i);
-    if (o.fit_rotor_acceleration) {
-      for (int i = 0; i < 4; ++i) add(e, rate_smooth[i], true, &s.yaw_rotor_acceleration[i], true, -1, i);
-    }
-    if (o.fit_gyroscopic) add(e, rate_pairs[2], false, &s.gyroscopic_inertia_ratio[2], true, 2);
-    if (o.fit_rotor_damping) add(e, smooth(product(speed_sum, y[2], -1.0)), false, &s.rotor_damping[2]);
-    if (o.fit_offsets) add(e, ones, false, &s.offset_rad_s2[2], false);
-    prepare(e);
-  }
+// The rotors' spin directions: as given, else from the signs of the yaw effectiveness (a rotor's drag torque
+// pushes the body against its spin), else unknown (all 0).
+std::array<int, 4> RotorSpinDirections(const Equation& yaw, const std::vector<int>& rows, int n,
+                                       const VehicleIdentificationOptions& o, VehicleIdentificationSummary& s) {
   std::array<int, 4> spins = o.spin_directions;
   const bool spins_given = std::all_of(spins.begin(), spins.end(), [](int v) { return v != 0; });
   if (!spins_given) spins = {0, 0, 0, 0};
   if (!spins_given && o.fit_rotor_gyroscopic && o.axes[2]) {
     // Least squares at τ = 0: a rotor's drag torque pushes the body against its spin, G1_yaw,i = −s_i c_Q/J_z.
-    const Equation& e = eq[2];
+    const Equation& e = yaw;
     const Eigen::MatrixXd a = Design(e, e.kept, rows, 0.0, n);
     Eigen::VectorXd x;
     const double sse = SolveLeastSquares(a, Lhs(e, rows), x);
@@ -872,86 +850,163 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       s.notes.push_back("spins not inferable (a rotor's yaw effectiveness is not clearly signed): no rotor gyroscopic term");
     }
   }
+  return spins;
+}
+
+// One regressor of an equation: its values over the log, whether it is read at t + τ (a rotor's), where its
+// estimate goes, whether it may be dropped as undetermined, its gyroscopic axis and its rotor.
+void AddColumn(Equation& e, Series values, bool rotor, VehicleParameter* target, bool droppable = true, int gyro = -1,
+               int rotor_index = -1) {
+  Column c;
+  c.rotor_index = rotor_index;
+  c.values = std::move(values);
+  c.rotor = rotor;
+  c.target = target;
+  c.droppable = droppable;
+  c.gyro_axis = gyro;
+  e.columns.push_back(std::move(c));
+}
+
+// An equation made ready to fit: the columns of unexcited rotors removed (their parameters say why), every
+// column's RMS scale over the window, the determined columns kept.
+void PrepareEquation(Equation& e, const std::vector<int>& rows, int n, const RotorExcitation& excitation,
+                     double min_independent_excitation) {
+  for (std::size_t j = 0; j < e.columns.size();) {
+    const Column& c = e.columns[j];
+    if (c.rotor_index >= 0 && !excitation.excited[static_cast<std::size_t>(c.rotor_index)]) {
+      c.target->determined = false;
+      c.target->estimate = Estimate{};
+      c.target->why_not = excitation.why[static_cast<std::size_t>(c.rotor_index)];
+      e.columns.erase(e.columns.begin() + static_cast<std::ptrdiff_t>(j));
+    } else {
+      ++j;
+    }
+  }
+  for (Column& c : e.columns) {
+    double sum = 0.0;
+    for (int k : rows) sum += c.values[static_cast<std::size_t>(k)] * c.values[static_cast<std::size_t>(k)];
+    c.scale = sum > 0.0 ? std::sqrt(sum / static_cast<double>(rows.size())) : 1.0;
+  }
+  SelectDetermined(e, rows, n, min_independent_excitation);
+  e.active = true;
+}
+
+// The four equations (roll, pitch, yaw: body angular accelerations; thrust: the accelerometer's z) with the
+// regressors the options ask for, each prepared to fit. Yaw first: its effectiveness tells the spins.
+struct VehicleEquations {
+  std::array<Equation, 4> eq;
+  bool use_rotor_gyro = false;  // the rotors' gyroscopic term is fitted (their spins are known)
+  bool have_force = false;      // the log has the accelerometer
+};
+
+VehicleEquations BuildEquations(const VehicleLog& log, const VehicleIdentificationOptions& o, const FilteredSignals& f,
+                                const std::vector<int>& rows, VehicleIdentificationSummary& s) {
+  const int n = f.n;
+  VehicleEquations built;
+  for (int a = 0; a < 4; ++a) {
+    built.eq[a].axis = static_cast<VehicleAxis>(a);
+    built.eq[a].fit = &s.axes[a];
+  }
+  const RotorExcitation excitation = ExcitationOfRotors(f, rows, o, s);
+
+  // --- yaw first: its effectiveness tells the spins
+  if (o.axes[2]) {
+    Equation& e = built.eq[2];
+    e.lhs = f.Derive(f.gyro[2]);
+    for (int i = 0; i < 4; ++i) AddColumn(e, f.squared_smooth[i], true, &s.effectiveness[2][i], true, -1, i);
+    if (o.fit_rotor_acceleration) {
+      for (int i = 0; i < 4; ++i) AddColumn(e, f.rate_smooth[i], true, &s.yaw_rotor_acceleration[i], true, -1, i);
+    }
+    if (o.fit_gyroscopic) AddColumn(e, f.rate_pairs[2], false, &s.gyroscopic_inertia_ratio[2], true, 2);
+    if (o.fit_rotor_damping) AddColumn(e, f.Smooth(Product(f.speed_sum, f.gyro[2], -1.0)), false, &s.rotor_damping[2]);
+    if (o.fit_offsets) AddColumn(e, f.ones, false, &s.offset_rad_s2[2], false);
+    PrepareEquation(e, rows, n, excitation, o.min_independent_excitation);
+  }
+  const std::array<int, 4> spins = RotorSpinDirections(built.eq[2], rows, n, o, s);
   s.spin_directions = spins;
-  const bool use_rotor_gyro = o.fit_rotor_gyroscopic && std::all_of(spins.begin(), spins.end(), [](int v) { return v != 0; });
+  built.use_rotor_gyro = o.fit_rotor_gyroscopic && std::all_of(spins.begin(), spins.end(), [](int v) { return v != 0; });
   Series net_pt1(static_cast<std::size_t>(n), 0.0);
-  if (use_rotor_gyro) {
+  if (built.use_rotor_gyro) {
     for (int i = 0; i < 4; ++i) {
-      for (int k = 0; k < n; ++k) net_pt1[static_cast<std::size_t>(k)] += spins[i] * speed_pt1[i][static_cast<std::size_t>(k)];
+      for (int k = 0; k < n; ++k) net_pt1[static_cast<std::size_t>(k)] += spins[i] * f.speed_pt1[i][static_cast<std::size_t>(k)];
     }
   }
   // --- roll and pitch
   for (int a = 0; a < 2; ++a) {
     if (!o.axes[a]) continue;
-    Equation& e = eq[a];
-    e.lhs = derive(y[a]);
-    for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.effectiveness[a][i], true, -1, i);
-    if (o.fit_gyroscopic) add(e, rate_pairs[a], false, &s.gyroscopic_inertia_ratio[a], true, a);
+    Equation& e = built.eq[a];
+    e.lhs = f.Derive(f.gyro[a]);
+    for (int i = 0; i < 4; ++i) AddColumn(e, f.squared_smooth[i], true, &s.effectiveness[a][i], true, -1, i);
+    if (o.fit_gyroscopic) AddColumn(e, f.rate_pairs[a], false, &s.gyroscopic_inertia_ratio[a], true, a);
     // roll: −(J_r/J_x) Ω_r q; pitch: +(J_r/J_y) Ω_r p
-    if (use_rotor_gyro) add(e, smooth(product(net_pt1, y[a == 0 ? 1 : 0], a == 0 ? -1.0 : 1.0)), false, &s.rotor_inertia_ratio[a]);
-    if (o.fit_rotor_damping) add(e, smooth(product(speed_sum, y[a], -1.0)), false, &s.rotor_damping[a]);
-    if (o.fit_offsets) add(e, ones, false, &s.offset_rad_s2[a], false);
-    prepare(e);
+    if (built.use_rotor_gyro) AddColumn(e, f.Smooth(Product(net_pt1, f.gyro[a == 0 ? 1 : 0], a == 0 ? -1.0 : 1.0)), false, &s.rotor_inertia_ratio[a]);
+    if (o.fit_rotor_damping) AddColumn(e, f.Smooth(Product(f.speed_sum, f.gyro[a], -1.0)), false, &s.rotor_damping[a]);
+    if (o.fit_offsets) AddColumn(e, f.ones, false, &s.offset_rad_s2[a], false);
+    PrepareEquation(e, rows, n, excitation, o.min_independent_excitation);
   }
   // --- thrust: f_z = Σ (c_T/m)_i Ω_i² + (ω̇ × r + ω × (ω × r))_z + b
-  const bool have_force = log.specific_force_B_m_s2.size() == static_cast<std::size_t>(n);
-  if (o.axes[3] && have_force) {
-    Equation& e = eq[3];
+  built.have_force = log.specific_force_B_m_s2.size() == static_cast<std::size_t>(n);
+  if (o.axes[3] && built.have_force) {
+    Equation& e = built.eq[3];
     Series force(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) force[static_cast<std::size_t>(k)] = log.specific_force_B_m_s2[static_cast<std::size_t>(k)][2];
-    e.lhs = smooth(Pt1(force, fc, dt));
+    e.lhs = f.Smooth(Pt1(force, f.gyro_cutoff_hz, f.dt));
     if (o.shared_thrust) {
       Series sum(static_cast<std::size_t>(n), 0.0);
       for (int i = 0; i < 4; ++i) {
-        for (int k = 0; k < n; ++k) sum[static_cast<std::size_t>(k)] += squared_smooth[i][static_cast<std::size_t>(k)];
+        for (int k = 0; k < n; ++k) sum[static_cast<std::size_t>(k)] += f.squared_smooth[i][static_cast<std::size_t>(k)];
       }
-      add(e, sum, true, &s.specific_thrust[0]);
+      AddColumn(e, sum, true, &s.specific_thrust[0]);
     } else {
-      for (int i = 0; i < 4; ++i) add(e, squared_smooth[i], true, &s.specific_thrust[i], true, -1, i);
+      for (int i = 0; i < 4; ++i) AddColumn(e, f.squared_smooth[i], true, &s.specific_thrust[i], true, -1, i);
     }
     if (o.fit_imu_position) {
       // r_x: ω_z ω_x − ω̇_y;  r_y: ω_z ω_y + ω̇_x;  r_z: −(ω_x² + ω_y²)
-      const Series dx = derive(y[0]), dy = derive(y[1]);
-      Series rx = rate_pairs[1], ry = smooth(product(y[2], y[1], 1.0)), sq(static_cast<std::size_t>(n));
+      const Series dx = f.Derive(f.gyro[0]), dy = f.Derive(f.gyro[1]);
+      Series rx = f.rate_pairs[1], ry = f.Smooth(Product(f.gyro[2], f.gyro[1], 1.0)), sq(static_cast<std::size_t>(n));
       for (std::size_t k = 0; k < rx.size(); ++k) {
         rx[k] -= dy[k];
         ry[k] += dx[k];
-        sq[k] = -(y[0][k] * y[0][k] + y[1][k] * y[1][k]);
+        sq[k] = -(f.gyro[0][k] * f.gyro[0][k] + f.gyro[1][k] * f.gyro[1][k]);
       }
-      add(e, rx, false, &s.imu_position_B_m[0]);
-      add(e, ry, false, &s.imu_position_B_m[1]);
-      add(e, smooth(sq), false, &s.imu_position_B_m[2]);
+      AddColumn(e, rx, false, &s.imu_position_B_m[0]);
+      AddColumn(e, ry, false, &s.imu_position_B_m[1]);
+      AddColumn(e, f.Smooth(sq), false, &s.imu_position_B_m[2]);
     }
-    if (o.fit_offsets) add(e, ones, false, &s.specific_force_offset_m_s2, false);
-    prepare(e);
+    if (o.fit_offsets) AddColumn(e, f.ones, false, &s.specific_force_offset_m_s2, false);
+    PrepareEquation(e, rows, n, excitation, o.min_independent_excitation);
   } else if (o.axes[3]) {
     s.axes[3].message = "no accelerometer in the log";
   }
+  return built;
+}
 
-  // --- what was not asked for
+// Every parameter the options leave out says so (and why), rather than showing an empty estimate.
+void MarkNotAsked(VehicleIdentificationSummary& s, const VehicleIdentificationOptions& o, const VehicleEquations& equations) {
+  const char* axis_names[3] = {"roll", "pitch", "yaw"};
   for (int a = 0; a < 3; ++a) {
     const std::string off = Format("the %s equation is not fitted (options)", axis_names[a]);
-    if (!eq[a].active) {
+    if (!equations.eq[a].active) {
       for (auto& p : s.effectiveness[a]) NotAsked(p, off);
       NotAsked(s.offset_rad_s2[a], off);
       NotAsked(s.gyroscopic_inertia_ratio[a], off);
     }
     if (!o.fit_offsets) NotAsked(s.offset_rad_s2[a], "not fitted (fit_offsets = false)");
-    if (!eq[a].active) NotAsked(s.rotor_damping[a], off);
+    if (!equations.eq[a].active) NotAsked(s.rotor_damping[a], off);
     if (!o.fit_rotor_damping) NotAsked(s.rotor_damping[a], "not fitted (fit_rotor_damping = false)");
     if (!o.fit_gyroscopic) NotAsked(s.gyroscopic_inertia_ratio[a], "not fitted (fit_gyroscopic = false)");
   }
   for (int a = 0; a < 2; ++a) {
-    if (!eq[a].active) NotAsked(s.rotor_inertia_ratio[a], Format("the %s equation is not fitted (options)", axis_names[a]));
+    if (!equations.eq[a].active) NotAsked(s.rotor_inertia_ratio[a], Format("the %s equation is not fitted (options)", axis_names[a]));
     if (!o.fit_rotor_gyroscopic) NotAsked(s.rotor_inertia_ratio[a], "not fitted (fit_rotor_gyroscopic = false)");
-    if (!use_rotor_gyro) NotAsked(s.rotor_inertia_ratio[a], "not fitted: the rotors' spin directions are unknown");
+    if (!equations.use_rotor_gyro) NotAsked(s.rotor_inertia_ratio[a], "not fitted: the rotors' spin directions are unknown");
   }
   for (auto& p : s.yaw_rotor_acceleration) {
-    if (!eq[2].active) NotAsked(p, "the yaw equation is not fitted (options)");
+    if (!equations.eq[2].active) NotAsked(p, "the yaw equation is not fitted (options)");
     if (!o.fit_rotor_acceleration) NotAsked(p, "not fitted (fit_rotor_acceleration = false)");
   }
-  if (!eq[3].active) {
-    const std::string off = have_force ? "the thrust equation is not fitted (options)" : "no accelerometer in the log";
+  if (!equations.eq[3].active) {
+    const std::string off = equations.have_force ? "the thrust equation is not fitted (options)" : "no accelerometer in the log";
     for (auto& p : s.specific_thrust) NotAsked(p, off);
     NotAsked(s.specific_force_offset_m_s2, off);
     for (auto& p : s.imu_position_B_m) NotAsked(p, off);
@@ -963,33 +1018,26 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
   if (o.shared_thrust) {
     for (int i = 1; i < 4; ++i) NotAsked(s.specific_thrust[i], "shared_thrust: see rotor 0");
   }
+}
 
-  std::vector<Equation*> active;
-  bool any_rotor = false;
-  for (Equation& e : eq) {
-    if (!e.active) continue;
-    active.push_back(&e);
-    for (int j : e.kept) any_rotor |= e.columns[static_cast<std::size_t>(j)].rotor;
-    std::vector<int> every(e.columns.size());
-    std::iota(every.begin(), every.end(), 0);
-    e.fit->condition_number_all = ConditionNumber(Design(e, every, rows, 0.0, n));
-    e.fit->condition_number = ConditionNumber(Design(e, e.kept, rows, 0.0, n));
-    e.fit->samples = static_cast<int>(rows.size());
-  }
-  const bool fit_delay = o.fit_rotor_delay && any_rotor && o.rotor_delay_max_s > 0.0;
-  if (!o.fit_rotor_delay) {
-    NotAsked(s.rotor_delay_s, "not fitted (fit_rotor_delay = false): taken as 0");
-  } else if (!fit_delay) {
-    NotAsked(s.rotor_delay_s, "not determined: no rotor regressor is excited in the window");
-  }
-  if (active.empty()) {
-    s.total_time_s = Seconds(started);
-    return s;
-  }
+// Where the fit starts: each active equation's left-hand side over the window, the rotor delay of the best of
+// a grid one sample apart (least squares with free gyroscopic k at each), and with two or more gyroscopic
+// regressors excited the rigid-body inertia ratios from the free k. Sets each equation's noise (whitening σ),
+// its free columns and their start coefficients.
+struct StartPoint {
+  std::vector<Eigen::VectorXd> lhs;
+  double best_shift = 0.0;  // [samples]
+  bool rigid = false;       // the gyroscopic terms as −J̃⁻¹(ω × J̃ω) of shared inertia ratios
+  int ratio_count = 0;      // 2 (J_y/J_x, J_z/J_x) or 5 (with the products of inertia)
+  std::array<double, 5> ratios = {0.0, 0.0, 0.0, 0.0, 0.0};
+};
 
-  // --- start: least squares (free k) over a grid of delays, one sample apart
-  const double samples_per_ms = 1e-3 / dt;
-  std::vector<Eigen::VectorXd> lhs(active.size());
+StartPoint StartFromLeastSquares(const std::vector<Equation*>& active, const std::vector<int>& rows, int n, double dt,
+                                 bool fit_delay, const std::array<Series, 6>& products,
+                                 const VehicleIdentificationOptions& o, VehicleIdentificationSummary& s) {
+  StartPoint start;
+  std::vector<Eigen::VectorXd>& lhs = start.lhs;
+  lhs.resize(active.size());
   for (std::size_t e = 0; e < active.size(); ++e) lhs[e] = Lhs(*active[e], rows);
   auto solve_all = [&](double shift, std::vector<Eigen::VectorXd>& x, std::vector<double>& sse) {
     for (std::size_t e = 0; e < active.size(); ++e) {
@@ -999,7 +1047,7 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
   std::vector<Eigen::VectorXd> x(active.size());
   std::vector<double> sse0(active.size()), sse(active.size());
   solve_all(0.0, x, sse0);
-  double best_shift = 0.0;
+  double& best_shift = start.best_shift;
   if (fit_delay) {
     // The axes' costs are made comparable by each one's SSE at τ = 0.
     const int steps = static_cast<int>(std::floor(o.rotor_delay_max_s / dt));
@@ -1031,9 +1079,9 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       gyro_se.push_back(std::max(1e-9, q.sigma * std::sqrt(std::max(0.0, inverse(jj, jj))) / c.scale));
     }
   }
-  const bool rigid = o.fit_gyroscopic && o.rigid_body_gyroscopic && gyro_axes.size() >= 2;
-  const int ratio_count = rigid ? (o.fit_inertia_products && gyro_axes.size() == 3 ? 5 : 2) : 0;
-  std::array<double, 5> ratios = {0.0, 0.0, 0.0, 0.0, 0.0};
+  const bool rigid = start.rigid = o.fit_gyroscopic && o.rigid_body_gyroscopic && gyro_axes.size() >= 2;
+  const int ratio_count = start.ratio_count = rigid ? (o.fit_inertia_products && gyro_axes.size() == 3 ? 5 : 2) : 0;
+  std::array<double, 5>& ratios = start.ratios;
   if (rigid) {
     const std::array<double, 2> diagonal = RatiosFromK(gyro_axes, gyro_k, gyro_se);
     ratios[0] = diagonal[0];
@@ -1060,100 +1108,24 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       q.theta.push_back(x[e][static_cast<Eigen::Index>(j)]);
     }
   }
+  return start;
+}
 
-  // --- Ceres on all equations, τ and the inertia ratios shared
-  double tau_ms = best_shift / samples_per_ms;
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  std::vector<int> residual_row, residual_equation;  // window row and equation of each residual
-  for (std::size_t e = 0; e < active.size(); ++e) {
-    Equation& q = *active[e];
-    if (q.kept.empty()) {
-      q.fit->fitted = false;
-      q.fit->message = "no determined parameter";
-      continue;
-    }
-    std::vector<double*> blocks;
-    if (!q.free.empty()) blocks.push_back(q.theta.data());
-    blocks.push_back(&tau_ms);
-    if (q.rigid >= 0) blocks.push_back(ratios.data());
-    constexpr std::size_t kChunk = 64;
-    for (std::size_t r = 0; r < rows.size(); r += kChunk) {
-      const std::size_t count = std::min(kChunk, rows.size() - r);
-      problem.AddResidualBlock(new EquationResidual(q, rows.data() + r, static_cast<int>(count), n, samples_per_ms, o.loss,
-                                                    o.loss_scale_sigmas),
-                               nullptr, blocks);
-      for (std::size_t c = 0; c < count; ++c) {
-        residual_row.push_back(static_cast<int>(r + c));
-        residual_equation.push_back(static_cast<int>(e));
-      }
-    }
-  }
-  // Coordinates of the covariance: each equation's θ, then τ, then the ratios.
-  struct Coordinate {
-    VehicleParameter* target;
-    double scale;  // physical = inside / scale
-  };
-  std::vector<double*> blocks;
-  std::vector<Coordinate> coordinates;
-  for (Equation* q : active) {
-    if (q->kept.empty() || q->free.empty()) continue;
-    blocks.push_back(q->theta.data());
-    for (int column : q->free) {
-      const Column& c = q->columns[static_cast<std::size_t>(column)];
-      coordinates.push_back({c.target, c.scale});
-    }
-  }
-  const int tau_coordinate = fit_delay ? static_cast<int>(coordinates.size()) : -1;
-  if (fit_delay) {
-    blocks.push_back(&tau_ms);
-    coordinates.push_back({&s.rotor_delay_s, 1e3});
-  }
-  const int ratio_coordinate = rigid ? static_cast<int>(coordinates.size()) : -1;
-  if (rigid) {
-    blocks.push_back(ratios.data());
-    for (int i = 0; i < ratio_count; ++i) coordinates.push_back({&s.inertia_ratio[i], 1.0});
-  }
-  const bool any_parameters = !residual_row.empty();
-  if (any_parameters) {
-    if (fit_delay) {
-      problem.SetParameterLowerBound(&tau_ms, 0, -1e3 * o.rotor_delay_max_s);
-      problem.SetParameterUpperBound(&tau_ms, 0, 1e3 * o.rotor_delay_max_s);
-    } else {
-      problem.SetParameterBlockConstant(&tau_ms);
-    }
-    if (rigid) {
-      for (int i = 0; i < ratio_count; ++i) {
-        problem.SetParameterLowerBound(ratios.data(), i, i < 2 ? 0.05 : -1.0);
-        problem.SetParameterUpperBound(ratios.data(), i, i < 2 ? 20.0 : 1.0);
-      }
-    }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = o.max_iterations;
-    so.function_tolerance = 1e-10;
-    so.parameter_tolerance = 1e-10;
-    so.gradient_tolerance = 1e-12;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
-    so.minimizer_progress_to_stdout = false;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    s.iterations = static_cast<int>(summary.iterations.size());
-    for (Equation* q : active) {
-      if (q->kept.empty()) continue;
-      q->fit->fitted = summary.IsSolutionUsable();
-      q->fit->message = summary.message;
-    }
-  }
-  const double shift = tau_ms * samples_per_ms;
-
-  // --- residuals and what they say, per equation
-  int total_residuals = 0;
+// Each equation's residuals at the fit and what they say (RMSE, R², noise, outliers, lag-1 correlation, the size
+// of the gyroscopic terms), into its VehicleAxisFit; returned: their count, the robust loss of the whitened
+// residuals and the whitened residuals themselves (for the decorrelation lag).
+struct ResidualSummary {
+  int total = 0;
   double robust_sum = 0.0;
-  std::vector<Series> residual_series;
+  std::vector<Series> whitened;
+};
+
+ResidualSummary SummariseResiduals(const std::vector<Equation*>& active, const std::vector<Eigen::VectorXd>& lhs,
+                                   const std::vector<int>& rows, int n, double shift,
+                                   const std::array<double, 5>& ratios, int ratio_count,
+                                   const std::array<Series, 6>& products, const VehicleIdentificationOptions& o,
+                                   VehicleIdentificationSummary& s) {
+  ResidualSummary out;
   for (std::size_t e = 0; e < active.size(); ++e) {
     Equation& q = *active[e];
     VehicleAxisFit& fit = *q.fit;
@@ -1181,11 +1153,11 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       if (k > 0) lag += r[k] * r[k - 1];
       const double w = r[k] / q.sigma;
       whitened[static_cast<std::size_t>(k)] = w;
-      robust_sum += RobustValue(w, o.loss, o.loss_scale_sigmas);
+      out.robust_sum += RobustValue(w, o.loss, o.loss_scale_sigmas);
       if (std::fabs(w) > o.loss_scale_sigmas) ++fit.outliers;
     }
-    residual_series.push_back(std::move(whitened));
-    total_residuals += static_cast<int>(r.size());
+    out.whitened.push_back(std::move(whitened));
+    out.total += static_cast<int>(r.size());
     const double sse_e = r.squaredNorm(), count = static_cast<double>(r.size());
     fit.signal_rms = std::sqrt(sst / count);
     fit.rmse = std::sqrt(sse_e / count);
@@ -1201,198 +1173,103 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
     }
     if (q.rigid >= 0) fit.gyroscopic_rms = gyroscopic.norm() / std::sqrt(count);
   }
+  return out;
+}
 
-  // --- covariance: ceres::Covariance (the bread) and the Newey–West meat
+// The covariance's meat under the filter model: white measurement noise through each equation's known filter
+// chain F, so the residuals' covariance is σ² F Fᵀ and the meat is Σ_e σ_e² JᵀF FᵀJ exactly, with σ_e² from the
+// residuals net of what the fit absorbs (tr(F Fᵀ) − tr(P F Fᵀ)).
+Eigen::MatrixXd FilterModelMeat(const std::vector<Equation*>& active,
+                                const std::vector<Eigen::MatrixXd>& equation_jacobian,
+                                const std::vector<Eigen::VectorXd>& equation_residual, const std::vector<int>& rows,
+                                int n, int p, const Biquad& h, double fc, double dt) {
+  Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p, p);
+  for (std::size_t e = 0; e < active.size(); ++e) {
+    const bool force = active[e]->axis == VehicleAxis::kThrust;
+    auto transpose = [&](const Series& v) {
+      return force ? ForceNoiseTranspose(v, h, fc, dt) : GyroNoiseTranspose(v, h, dt);
+    };
+    // Energy of F's impulse response: tr(F Fᵀ) per row.
+    Series impulse(static_cast<std::size_t>(std::min(n, 4000)), 0.0);
+    impulse[impulse.size() / 2] = 1.0;
+    const Series column_of_f = transpose(impulse);  // a row of F, reversed: same energy
+    double energy = 0.0;
+    for (double v : column_of_f) energy += v * v;
+    const Eigen::MatrixXd& je = equation_jacobian[e];
+    std::vector<int> used;
+    for (int i = 0; i < p; ++i) {
+      if (je.col(i).squaredNorm() > 0.0) used.push_back(i);
+    }
+    if (used.empty()) continue;
+    Eigen::MatrixXd g(n, static_cast<Eigen::Index>(used.size()));
+    for (std::size_t j = 0; j < used.size(); ++j) {
+      Series v(static_cast<std::size_t>(n), 0.0);
+      for (std::size_t r = 0; r < rows.size(); ++r) v[static_cast<std::size_t>(rows[r])] = je(static_cast<Eigen::Index>(r), used[j]);
+      const Series t = transpose(v);
+      g.col(static_cast<Eigen::Index>(j)) = Eigen::Map<const Eigen::VectorXd>(t.data(), n);
+    }
+    Eigen::MatrixXd jj(je.rows(), static_cast<Eigen::Index>(used.size()));
+    for (std::size_t j = 0; j < used.size(); ++j) jj.col(static_cast<Eigen::Index>(j)) = je.col(used[j]);
+    const Eigen::MatrixXd gg = g.transpose() * g;
+    const Eigen::MatrixXd normal_e = jj.transpose() * jj;
+    const double absorbed = normal_e.completeOrthogonalDecomposition().solve(gg).trace();
+    const double free_energy = static_cast<double>(rows.size()) * energy - absorbed;
+    const double variance = free_energy > 0.0 ? equation_residual[e].squaredNorm() / free_energy : INFINITY;
+    for (std::size_t a = 0; a < used.size(); ++a) {
+      for (std::size_t b = 0; b < used.size(); ++b) {
+        meat(used[a], used[b]) += variance * gg(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      }
+    }
+  }
+  return meat;
+}
+
+// ceres::Covariance of the fitted parameter blocks, assembled into one matrix in the blocks' order (the
+// sandwich's bread); false when Ceres cannot compute it.
+bool CeresBread(ceres::Problem& problem, const std::vector<double*>& blocks, Eigen::MatrixXd& bread) {
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.num_threads = 1;
+  co.apply_loss_function = true;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    for (std::size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
+  }
+  bool ok = cov.Compute(pairs, &problem);
+  std::vector<int> start(blocks.size()), size(blocks.size());
+  for (std::size_t i = 0, at = 0; i < blocks.size(); ++i) {
+    start[i] = static_cast<int>(at);
+    size[i] = problem.ParameterBlockSize(blocks[i]);
+    at += static_cast<std::size_t>(size[i]);
+  }
+  for (std::size_t i = 0; i < blocks.size() && ok; ++i) {
+    for (std::size_t j = i; j < blocks.size() && ok; ++j) {
+      std::vector<double> c(static_cast<std::size_t>(size[i] * size[j]));
+      ok = cov.GetCovarianceBlock(blocks[i], blocks[j], c.data());
+      for (int u = 0; u < size[i] && ok; ++u) {
+        for (int v = 0; v < size[j]; ++v) {
+          bread(start[i] + u, start[j] + v) = bread(start[j] + v, start[i] + u) =
+              c[static_cast<std::size_t>(u * size[j] + v)];
+        }
+      }
+    }
+  }
+  return ok;
+}
+
+// One fitted coordinate of the covariance: where its estimate goes, and its scale (physical = inside / scale).
+struct FitCoordinate {
+  VehicleParameter* target;
+  double scale;
+};
+
+// The inertia ratios and the gyroscopic k with their intervals: fitted ratios give the k by the delta method
+// (Jets through GyroscopicRow), or free k_x, k_y give the ratios. `physical` is the covariance in physical units.
+void SetInertiaEstimates(bool rigid, int ratio_count, const std::array<double, 5>& ratios, int ratio_coordinate,
+                         const std::vector<FitCoordinate>& coordinates, const Eigen::MatrixXd& physical, double t95,
+                         bool have_covariance, const VehicleIdentificationOptions& o, VehicleIdentificationSummary& s) {
   const int p = static_cast<int>(coordinates.size());
-  const int dof = total_residuals - p;
-  const double t95 = StudentT95(std::max(dof, 1));
-  Eigen::MatrixXd covariance = Eigen::MatrixXd::Constant(p, p, NAN);
-  bool have_covariance = false;
-  if (any_parameters && dof > 0 && p > 0) {
-    ceres::Problem::EvaluateOptions eo;
-    eo.parameter_blocks = blocks;
-    eo.num_threads = 1;
-    eo.apply_loss_function = true;
-    std::vector<double> residuals;
-    ceres::CRSMatrix jacobian;
-    double cost = 0.0;
-    const bool evaluated = problem.Evaluate(eo, &cost, &residuals, nullptr, &jacobian);
-    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
-    Eigen::MatrixXd gradients = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), p);
-    std::vector<Eigen::MatrixXd> equation_jacobian(active.size(), Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), p));
-    std::vector<Eigen::VectorXd> equation_residual(active.size(), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows.size())));
-    if (evaluated && jacobian.num_cols == p) {
-      for (int row = 0; row < jacobian.num_rows; ++row) {
-        const auto sample = static_cast<Eigen::Index>(residual_row[static_cast<std::size_t>(row)]);
-        const auto equation = static_cast<std::size_t>(residual_equation[static_cast<std::size_t>(row)]);
-        equation_residual[equation][sample] = residuals[static_cast<std::size_t>(row)];
-        const int from = jacobian.rows[static_cast<std::size_t>(row)], to = jacobian.rows[static_cast<std::size_t>(row) + 1];
-        for (int a = from; a < to; ++a) {
-          const int i = jacobian.cols[static_cast<std::size_t>(a)];
-          const double vi = jacobian.values[static_cast<std::size_t>(a)];
-          equation_jacobian[equation](sample, i) = vi;
-          gradients(sample, i) += vi * residuals[static_cast<std::size_t>(row)];
-          for (int c = a; c < to; ++c) {
-            const int j = jacobian.cols[static_cast<std::size_t>(c)];
-            const double v = vi * jacobian.values[static_cast<std::size_t>(c)];
-            normal(i, j) += v;
-            if (i != j) normal(j, i) += v;
-          }
-        }
-      }
-      // ceres::Covariance refuses (and logs through glog) below a reciprocal condition of 1e-14: check first.
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal, Eigen::EigenvaluesOnly);
-      const double hi = eigen.eigenvalues().maxCoeff(), lo = eigen.eigenvalues().minCoeff();
-      Eigen::MatrixXd bread(p, p);
-      if (hi > 0.0 && std::isfinite(hi) && lo / hi > 1e-12) {
-        ceres::Covariance::Options co;
-        co.algorithm_type = ceres::SPARSE_QR;
-        co.num_threads = 1;
-        co.apply_loss_function = true;
-        ceres::Covariance cov(co);
-        std::vector<std::pair<const double*, const double*>> pairs;
-        for (std::size_t i = 0; i < blocks.size(); ++i) {
-          for (std::size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
-        }
-        have_covariance = cov.Compute(pairs, &problem);
-        std::vector<int> start(blocks.size()), size(blocks.size());
-        for (std::size_t i = 0, at = 0; i < blocks.size(); ++i) {
-          start[i] = static_cast<int>(at);
-          size[i] = problem.ParameterBlockSize(blocks[i]);
-          at += static_cast<std::size_t>(size[i]);
-        }
-        for (std::size_t i = 0; i < blocks.size() && have_covariance; ++i) {
-          for (std::size_t j = i; j < blocks.size() && have_covariance; ++j) {
-            std::vector<double> c(static_cast<std::size_t>(size[i] * size[j]));
-            have_covariance = cov.GetCovarianceBlock(blocks[i], blocks[j], c.data());
-            for (int u = 0; u < size[i] && have_covariance; ++u) {
-              for (int v = 0; v < size[j]; ++v) {
-                bread(start[i] + u, start[j] + v) = bread(start[j] + v, start[i] + u) =
-                    c[static_cast<std::size_t>(u * size[j] + v)];
-              }
-            }
-          }
-        }
-      }
-      if (have_covariance) {
-        // White residuals: the bread scaled by the reduced χ² (the whitening σ is only an estimate).
-        const Eigen::MatrixXd white = (robust_sum / dof) * bread;
-        covariance = white;
-        if (o.correct_for_correlation) {
-          // Lags: three time constants of the low-pass at least, or twice the lag where the residuals'
-          // autocorrelation first drops below 0.1 when that is longer.
-          const int max_lags = static_cast<int>(rows.size() / 4);
-          const int min_lags = static_cast<int>(std::ceil(3.0 / (o.derivative_cutoff_hz * dt)));
-          const int lags = std::clamp(std::max(min_lags, 2 * DecorrelationLag(residual_series, max_lags)), 1, std::max(1, max_lags));
-          const Eigen::MatrixXd hac = bread * LongRunCovariance(gradients, lags) * bread;
-          // The filter model: white measurement noise through each equation's known filter chain F, so the
-          // residuals' covariance is σ² F Fᵀ and Cov = C (Σ_e σ_e² JᵀF FᵀJ) C exactly, with σ_e² from the
-          // residuals net of what the fit absorbs (tr(F Fᵀ) − tr(P F Fᵀ)). Where the residuals are not white
-          // noise through F (unmodelled dynamics) the Newey–West estimate is the larger one and is kept.
-          Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p, p);
-          for (std::size_t e = 0; e < active.size(); ++e) {
-            const bool force = active[e]->axis == VehicleAxis::kThrust;
-            auto transpose = [&](const Series& v) {
-              return force ? ForceNoiseTranspose(v, h, fc, dt) : GyroNoiseTranspose(v, h, dt);
-            };
-            // Energy of F's impulse response: tr(F Fᵀ) per row.
-            Series impulse(static_cast<std::size_t>(std::min(n, 4000)), 0.0);
-            impulse[impulse.size() / 2] = 1.0;
-            const Series column_of_f = transpose(impulse);  // a row of F, reversed: same energy
-            double energy = 0.0;
-            for (double v : column_of_f) energy += v * v;
-            const Eigen::MatrixXd& je = equation_jacobian[e];
-            std::vector<int> used;
-            for (int i = 0; i < p; ++i) {
-              if (je.col(i).squaredNorm() > 0.0) used.push_back(i);
-            }
-            if (used.empty()) continue;
-            Eigen::MatrixXd g(n, static_cast<Eigen::Index>(used.size()));
-            for (std::size_t j = 0; j < used.size(); ++j) {
-              Series v(static_cast<std::size_t>(n), 0.0);
-              for (std::size_t r = 0; r < rows.size(); ++r) v[static_cast<std::size_t>(rows[r])] = je(static_cast<Eigen::Index>(r), used[j]);
-              const Series t = transpose(v);
-              g.col(static_cast<Eigen::Index>(j)) = Eigen::Map<const Eigen::VectorXd>(t.data(), n);
-            }
-            Eigen::MatrixXd jj(je.rows(), static_cast<Eigen::Index>(used.size()));
-            for (std::size_t j = 0; j < used.size(); ++j) jj.col(static_cast<Eigen::Index>(j)) = je.col(used[j]);
-            const Eigen::MatrixXd gg = g.transpose() * g;
-            const Eigen::MatrixXd normal_e = jj.transpose() * jj;
-            const double absorbed = normal_e.completeOrthogonalDecomposition().solve(gg).trace();
-            const double free_energy = static_cast<double>(rows.size()) * energy - absorbed;
-            const double variance = free_energy > 0.0 ? equation_residual[e].squaredNorm() / free_energy : INFINITY;
-            for (std::size_t a = 0; a < used.size(); ++a) {
-              for (std::size_t b = 0; b < used.size(); ++b) {
-                meat(used[a], used[b]) += variance * gg(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
-              }
-            }
-          }
-          covariance = bread * meat * bread;
-          int widened = 0;
-          for (int i = 0; i < p; ++i) {  // the larger of the two, and never narrower than white residuals
-            const double wanted = std::max({covariance(i, i), hac(i, i), white(i, i)});
-            if (!std::isfinite(covariance(i, i)) || !(covariance(i, i) > 0.0)) {
-              covariance = hac;
-              break;
-            }
-            if (wanted > covariance(i, i)) {
-              const double f = std::sqrt(wanted / covariance(i, i));
-              covariance.row(i) *= f;
-              covariance.col(i) *= f;
-              if (hac(i, i) >= wanted) ++widened;
-            }
-          }
-          s.notes.push_back(Format("intervals: ceres::Covariance in a sandwich with the filters' noise model; %d of %d "
-                                   "widened to a Newey-West estimate over %d lags (%.0f ms), the residuals being more "
-                                   "than filtered noise",
-                                   widened, p, lags, 1e3 * lags * dt));
-        }
-        int at = 0;
-        for (Equation* q : active) {
-          if (q->kept.empty() || q->free.empty()) continue;
-          std::vector<double> ratio;
-          for (std::size_t j = 0; j < q->free.size(); ++j, ++at) ratio.push_back(std::sqrt(covariance(at, at) / white(at, at)));
-          std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
-          q->fit->interval_inflation = ratio[ratio.size() / 2];
-        }
-      }
-    }
-  }
-  if (any_parameters && !have_covariance) {
-    s.notes.push_back("no covariance: the determined parameters are not jointly identifiable (ill-conditioned Jacobian)");
-  }
-
-  // --- the estimates, in physical units
-  Eigen::MatrixXd physical = covariance;
-  for (int i = 0; i < p; ++i) {
-    physical.row(i) /= coordinates[static_cast<std::size_t>(i)].scale;
-    physical.col(i) /= coordinates[static_cast<std::size_t>(i)].scale;
-  }
-  {
-    int at = 0;
-    for (Equation* q : active) {
-      if (q->kept.empty() || q->free.empty()) continue;
-      for (std::size_t j = 0; j < q->free.size(); ++j, ++at) {
-        const Coordinate& c = coordinates[static_cast<std::size_t>(at)];
-        if (!q->fit->fitted) {
-          c.target->determined = false;
-          c.target->why_not = Format("the %s equation was not fitted", VehicleAxisName(q->axis));
-          c.target->estimate = Estimate{};
-          continue;
-        }
-        SetEstimate(*c.target, q->theta[j] / c.scale, physical(at, at), t95, have_covariance);
-      }
-    }
-  }
-  if (fit_delay) {
-    SetEstimate(s.rotor_delay_s, 1e-3 * tau_ms, physical(tau_coordinate, tau_coordinate), t95, have_covariance);
-    if (std::fabs(tau_ms) >= 1e3 * o.rotor_delay_max_s * (1.0 - 1e-9)) {
-      s.rotor_delay_s.determined = false;
-      s.rotor_delay_s.estimate.has_interval = false;
-      s.rotor_delay_s.why_not = Format("on the search bound %.1f ms: widen rotor_delay_max_s", 1e3 * o.rotor_delay_max_s);
-    }
-  }
-  // Inertia ratios and k: fitted ratios give the k by the delta method, or free k give the ratios.
   auto delta = [&](const std::vector<std::pair<int, double>>& gradient) {
     double v = 0.0;
     for (const auto& [i, gi] : gradient) {
@@ -1446,6 +1323,360 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
       s.gyroscopic_coefficients(a, 3 + a) = ka.determined ? ka.estimate.value : 0.0;
     }
   }
+}
+
+// The pairs of determined estimates whose correlation reaches correlated_pair_threshold, strongest first.
+void AddCorrelatedPairs(const std::vector<FitCoordinate>& coordinates, const Eigen::MatrixXd& physical,
+                        const VehicleIdentificationOptions& o, VehicleIdentificationSummary& s) {
+  const int p = static_cast<int>(coordinates.size());
+  for (int i = 0; i < p; ++i) {
+    for (int j = i + 1; j < p; ++j) {
+      const VehicleParameter *a = coordinates[static_cast<std::size_t>(i)].target, *b = coordinates[static_cast<std::size_t>(j)].target;
+      if (!a->determined || !b->determined) continue;
+      const double rho = physical(i, j) / std::sqrt(physical(i, i) * physical(j, j));
+      if (std::fabs(rho) >= o.correlated_pair_threshold) s.correlated.push_back({a->name, b->name, rho});
+    }
+  }
+  std::sort(s.correlated.begin(), s.correlated.end(), [](const CorrelatedPair& p1, const CorrelatedPair& p2) {
+    return std::fabs(p1.correlation) > std::fabs(p2.correlation);
+  });
+}
+
+// The parameters' covariance from the bread: for white residuals the bread scaled by the reduced χ² (the
+// whitening σ is only an estimate); with correct_for_correlation the filter model's sandwich, widened where a
+// Newey–West estimate is larger and never narrower than white. Each equation's interval inflation (the median
+// ratio of its intervals to white ones) goes into its fit.
+Eigen::MatrixXd CorrelationCorrectedCovariance(const Eigen::MatrixXd& bread, const Eigen::MatrixXd& gradients,
+                                               const std::vector<Eigen::MatrixXd>& equation_jacobian,
+                                               const std::vector<Eigen::VectorXd>& equation_residual,
+                                               double robust_sum, int dof, const std::vector<Series>& residual_series,
+                                               const std::vector<Equation*>& active, const std::vector<int>& rows,
+                                               int n, const Biquad& h, double fc, double dt,
+                                               const VehicleIdentificationOptions& o, VehicleIdentificationSummary& s) {
+  const int p = static_cast<int>(bread.rows());
+  // White residuals: the bread scaled by the reduced χ² (the whitening σ is only an estimate).
+  const Eigen::MatrixXd white = (robust_sum / dof) * bread;
+  Eigen::MatrixXd covariance = white;
+  if (o.correct_for_correlation) {
+    // Lags: three time constants of the low-pass at least, or twice the lag where the residuals'
+    // autocorrelation first drops below 0.1 when that is longer.
+    const int max_lags = static_cast<int>(rows.size() / 4);
+    const int min_lags = static_cast<int>(std::ceil(3.0 / (o.derivative_cutoff_hz * dt)));
+    const int lags = std::clamp(std::max(min_lags, 2 * DecorrelationLag(residual_series, max_lags)), 1, std::max(1, max_lags));
+    const Eigen::MatrixXd hac = bread * LongRunCovariance(gradients, lags) * bread;
+    // The filter model: white measurement noise through each equation's known filter chain F, so the
+    // residuals' covariance is σ² F Fᵀ and Cov = C (Σ_e σ_e² JᵀF FᵀJ) C exactly, with σ_e² from the
+    // residuals net of what the fit absorbs (tr(F Fᵀ) − tr(P F Fᵀ)). Where the residuals are not white
+    // noise through F (unmodelled dynamics) the Newey–West estimate is the larger one and is kept.
+    const Eigen::MatrixXd meat =
+        FilterModelMeat(active, equation_jacobian, equation_residual, rows, n, p, h, fc, dt);
+    covariance = bread * meat * bread;
+    int widened = 0;
+    for (int i = 0; i < p; ++i) {  // the larger of the two, and never narrower than white residuals
+      const double wanted = std::max({covariance(i, i), hac(i, i), white(i, i)});
+      if (!std::isfinite(covariance(i, i)) || !(covariance(i, i) > 0.0)) {
+        covariance = hac;
+        break;
+      }
+      if (wanted > covariance(i, i)) {
+        const double f = std::sqrt(wanted / covariance(i, i));
+        covariance.row(i) *= f;
+        covariance.col(i) *= f;
+        if (hac(i, i) >= wanted) ++widened;
+      }
+    }
+    s.notes.push_back(Format("intervals: ceres::Covariance in a sandwich with the filters' noise model; %d of %d "
+                             "widened to a Newey-West estimate over %d lags (%.0f ms), the residuals being more "
+                             "than filtered noise",
+                             widened, p, lags, 1e3 * lags * dt));
+  }
+  int at = 0;
+  for (Equation* q : active) {
+    if (q->kept.empty() || q->free.empty()) continue;
+    std::vector<double> ratio;
+    for (std::size_t j = 0; j < q->free.size(); ++j, ++at) ratio.push_back(std::sqrt(covariance(at, at) / white(at, at)));
+    std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
+    q->fit->interval_inflation = ratio[ratio.size() / 2];
+  }
+  return covariance;
+}
+
+// The Jacobian of the fitted residuals (the loss applied) over `blocks`, summed up as Jᵀ J, as each sample's
+// gradient (for Newey–West), and per equation with its residuals (for the filter model).
+struct FitJacobian {
+  bool usable = false;
+  Eigen::MatrixXd normal, gradients;
+  std::vector<Eigen::MatrixXd> equation_jacobian;
+  std::vector<Eigen::VectorXd> equation_residual;
+};
+
+FitJacobian EvaluateFitJacobian(ceres::Problem& problem, const std::vector<double*>& blocks, int p,
+                                std::size_t equations, std::size_t rows, const std::vector<int>& residual_row,
+                                const std::vector<int>& residual_equation) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  eo.num_threads = 1;
+  eo.apply_loss_function = true;
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  double cost = 0.0;
+  const bool evaluated = problem.Evaluate(eo, &cost, &residuals, nullptr, &jacobian);
+  FitJacobian out;
+  out.normal = Eigen::MatrixXd::Zero(p, p);
+  out.gradients = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows), p);
+  out.equation_jacobian.assign(equations, Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows), p));
+  out.equation_residual.assign(equations, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rows)));
+  out.usable = evaluated && jacobian.num_cols == p;
+  if (!out.usable) return out;
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    const auto sample = static_cast<Eigen::Index>(residual_row[static_cast<std::size_t>(row)]);
+    const auto equation = static_cast<std::size_t>(residual_equation[static_cast<std::size_t>(row)]);
+    out.equation_residual[equation][sample] = residuals[static_cast<std::size_t>(row)];
+    const int from = jacobian.rows[static_cast<std::size_t>(row)], to = jacobian.rows[static_cast<std::size_t>(row) + 1];
+    for (int a = from; a < to; ++a) {
+      const int i = jacobian.cols[static_cast<std::size_t>(a)];
+      const double vi = jacobian.values[static_cast<std::size_t>(a)];
+      out.equation_jacobian[equation](sample, i) = vi;
+      out.gradients(sample, i) += vi * residuals[static_cast<std::size_t>(row)];
+      for (int c = a; c < to; ++c) {
+        const int j = jacobian.cols[static_cast<std::size_t>(c)];
+        const double v = vi * jacobian.values[static_cast<std::size_t>(c)];
+        out.normal(i, j) += v;
+        if (i != j) out.normal(j, i) += v;
+      }
+    }
+  }
+  return out;
+}
+
+// Every active equation's residuals, in chunks of 64 window rows, on its free coefficients, the shared rotor delay
+// and (rigid body) the shared inertia ratios; the window row and the equation of each residual are kept in order.
+void AddEquationResiduals(ceres::Problem& problem, const std::vector<Equation*>& active, const std::vector<int>& rows,
+                          int n, double samples_per_ms, double* tau_ms, std::array<double, 5>& ratios,
+                          const VehicleIdentificationOptions& o, std::vector<int>& residual_row,
+                          std::vector<int>& residual_equation) {
+  for (std::size_t e = 0; e < active.size(); ++e) {
+    Equation& q = *active[e];
+    if (q.kept.empty()) {
+      q.fit->fitted = false;
+      q.fit->message = "no determined parameter";
+      continue;
+    }
+    std::vector<double*> blocks;
+    if (!q.free.empty()) blocks.push_back(q.theta.data());
+    blocks.push_back(tau_ms);
+    if (q.rigid >= 0) blocks.push_back(ratios.data());
+    constexpr std::size_t kChunk = 64;
+    for (std::size_t r = 0; r < rows.size(); r += kChunk) {
+      const std::size_t count = std::min(kChunk, rows.size() - r);
+      problem.AddResidualBlock(new EquationResidual(q, rows.data() + r, static_cast<int>(count), n, samples_per_ms, o.loss,
+                                                    o.loss_scale_sigmas),
+                               nullptr, blocks);
+      for (std::size_t c = 0; c < count; ++c) {
+        residual_row.push_back(static_cast<int>(r + c));
+        residual_equation.push_back(static_cast<int>(e));
+      }
+    }
+  }
+}
+
+// The joint fit: Ceres with the rotor delay within ±rotor_delay_max_s (or held at its start when not fitted) and
+// the inertia ratios within physical bounds; each fitted equation says whether the solution is usable.
+void SolveJointly(ceres::Problem& problem, double* tau_ms, std::array<double, 5>& ratios, bool fit_delay, bool rigid,
+                  int ratio_count, const std::vector<Equation*>& active, const VehicleIdentificationOptions& o,
+                  VehicleIdentificationSummary& s) {
+  if (fit_delay) {
+    problem.SetParameterLowerBound(tau_ms, 0, -1e3 * o.rotor_delay_max_s);
+    problem.SetParameterUpperBound(tau_ms, 0, 1e3 * o.rotor_delay_max_s);
+  } else {
+    problem.SetParameterBlockConstant(tau_ms);
+  }
+  if (rigid) {
+    for (int i = 0; i < ratio_count; ++i) {
+      problem.SetParameterLowerBound(ratios.data(), i, i < 2 ? 0.05 : -1.0);
+      problem.SetParameterUpperBound(ratios.data(), i, i < 2 ? 20.0 : 1.0);
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  s.iterations = static_cast<int>(summary.iterations.size());
+  for (Equation* q : active) {
+    if (q->kept.empty()) continue;
+    q->fit->fitted = summary.IsSolutionUsable();
+    q->fit->message = summary.message;
+  }
+}
+
+}  // namespace
+
+VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const VehicleIdentificationOptions& o) {
+  const Clock::time_point started = Clock::now();
+  try {
+    o.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("vehicle identification options: ") + e.what());
+  }
+  double dt = 0.0;
+  CheckLog(log, o.axes[3], dt);
+  if (o.derivative_cutoff_hz >= 0.5 / dt) {
+    throw std::invalid_argument(Format("vehicle identification options: derivative_cutoff_hz %g Hz is not below the "
+                                       "log's Nyquist frequency %g Hz",
+                                       o.derivative_cutoff_hz, 0.5 / dt));
+  }
+  const int n = static_cast<int>(log.time_s.size());
+  VehicleIdentificationSummary s;
+  s.sample_interval_s = dt;
+  s.gyro_lowpass_delay_s = Pt1TimeConstant(log.gyro_lowpass_cutoff_hz);
+
+  NameVehicleParameters(s, o, log);
+  const Biquad h = Butterworth(o.derivative_cutoff_hz, dt);
+  const std::vector<int> rows = WindowRows(log, o, dt, h, s);
+  const FilteredSignals signals = FilterSignals(log, h, dt);
+  const double fc = signals.gyro_cutoff_hz;
+  const std::array<Series, 6>& products = signals.products;
+  VehicleEquations equations = BuildEquations(log, o, signals, rows, s);
+  std::array<Equation, 4>& eq = equations.eq;
+  MarkNotAsked(s, o, equations);
+
+  std::vector<Equation*> active;
+  bool any_rotor = false;
+  for (Equation& e : eq) {
+    if (!e.active) continue;
+    active.push_back(&e);
+    for (int j : e.kept) any_rotor |= e.columns[static_cast<std::size_t>(j)].rotor;
+    std::vector<int> every(e.columns.size());
+    std::iota(every.begin(), every.end(), 0);
+    e.fit->condition_number_all = ConditionNumber(Design(e, every, rows, 0.0, n));
+    e.fit->condition_number = ConditionNumber(Design(e, e.kept, rows, 0.0, n));
+    e.fit->samples = static_cast<int>(rows.size());
+  }
+  const bool fit_delay = o.fit_rotor_delay && any_rotor && o.rotor_delay_max_s > 0.0;
+  if (!o.fit_rotor_delay) {
+    NotAsked(s.rotor_delay_s, "not fitted (fit_rotor_delay = false): taken as 0");
+  } else if (!fit_delay) {
+    NotAsked(s.rotor_delay_s, "not determined: no rotor regressor is excited in the window");
+  }
+  if (active.empty()) {
+    s.total_time_s = Seconds(started);
+    return s;
+  }
+
+  const double samples_per_ms = 1e-3 / dt;
+  StartPoint start = StartFromLeastSquares(active, rows, n, dt, fit_delay, products, o, s);
+  const std::vector<Eigen::VectorXd>& lhs = start.lhs;
+  const double best_shift = start.best_shift;
+  const bool rigid = start.rigid;
+  const int ratio_count = start.ratio_count;
+  std::array<double, 5>& ratios = start.ratios;
+
+  // --- Ceres on all equations, τ and the inertia ratios shared
+  double tau_ms = best_shift / samples_per_ms;
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::vector<int> residual_row, residual_equation;  // window row and equation of each residual
+  AddEquationResiduals(problem, active, rows, n, samples_per_ms, &tau_ms, ratios, o, residual_row, residual_equation);
+  // Coordinates of the covariance: each equation's θ, then τ, then the ratios.
+  std::vector<double*> blocks;
+  std::vector<FitCoordinate> coordinates;
+  for (Equation* q : active) {
+    if (q->kept.empty() || q->free.empty()) continue;
+    blocks.push_back(q->theta.data());
+    for (int column : q->free) {
+      const Column& c = q->columns[static_cast<std::size_t>(column)];
+      coordinates.push_back({c.target, c.scale});
+    }
+  }
+  const int tau_coordinate = fit_delay ? static_cast<int>(coordinates.size()) : -1;
+  if (fit_delay) {
+    blocks.push_back(&tau_ms);
+    coordinates.push_back({&s.rotor_delay_s, 1e3});
+  }
+  const int ratio_coordinate = rigid ? static_cast<int>(coordinates.size()) : -1;
+  if (rigid) {
+    blocks.push_back(ratios.data());
+    for (int i = 0; i < ratio_count; ++i) coordinates.push_back({&s.inertia_ratio[i], 1.0});
+  }
+  const bool any_parameters = !residual_row.empty();
+  if (any_parameters) SolveJointly(problem, &tau_ms, ratios, fit_delay, rigid, ratio_count, active, o, s);
+  const double shift = tau_ms * samples_per_ms;
+
+  // --- residuals and what they say, per equation
+  const ResidualSummary residuals_at_fit =
+      SummariseResiduals(active, lhs, rows, n, shift, ratios, ratio_count, products, o, s);
+  const int total_residuals = residuals_at_fit.total;
+  const double robust_sum = residuals_at_fit.robust_sum;
+  const std::vector<Series>& residual_series = residuals_at_fit.whitened;
+
+  // --- covariance: ceres::Covariance (the bread) and the Newey–West meat
+  const int p = static_cast<int>(coordinates.size());
+  const int dof = total_residuals - p;
+  const double t95 = StudentT95(std::max(dof, 1));
+  Eigen::MatrixXd covariance = Eigen::MatrixXd::Constant(p, p, NAN);
+  bool have_covariance = false;
+  if (any_parameters && dof > 0 && p > 0) {
+    const FitJacobian fit_jacobian =
+        EvaluateFitJacobian(problem, blocks, p, active.size(), rows.size(), residual_row, residual_equation);
+    if (fit_jacobian.usable) {
+      const Eigen::MatrixXd& normal = fit_jacobian.normal;
+      // ceres::Covariance refuses (and logs through glog) below a reciprocal condition of 1e-14: check first.
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal, Eigen::EigenvaluesOnly);
+      const double hi = eigen.eigenvalues().maxCoeff(), lo = eigen.eigenvalues().minCoeff();
+      Eigen::MatrixXd bread(p, p);
+      if (hi > 0.0 && std::isfinite(hi) && lo / hi > 1e-12) have_covariance = CeresBread(problem, blocks, bread);
+      if (have_covariance) {
+        covariance = CorrelationCorrectedCovariance(bread, fit_jacobian.gradients, fit_jacobian.equation_jacobian,
+                                                    fit_jacobian.equation_residual, robust_sum, dof, residual_series,
+                                                    active, rows, n, h, fc, dt, o, s);
+      }
+    }
+  }
+  if (any_parameters && !have_covariance) {
+    s.notes.push_back("no covariance: the determined parameters are not jointly identifiable (ill-conditioned Jacobian)");
+  }
+
+  // --- the estimates, in physical units
+  Eigen::MatrixXd physical = covariance;
+  for (int i = 0; i < p; ++i) {
+    physical.row(i) /= coordinates[static_cast<std::size_t>(i)].scale;
+    physical.col(i) /= coordinates[static_cast<std::size_t>(i)].scale;
+  }
+  {
+    int at = 0;
+    for (Equation* q : active) {
+      if (q->kept.empty() || q->free.empty()) continue;
+      for (std::size_t j = 0; j < q->free.size(); ++j, ++at) {
+        const FitCoordinate& c = coordinates[static_cast<std::size_t>(at)];
+        if (!q->fit->fitted) {
+          c.target->determined = false;
+          c.target->why_not = Format("the %s equation was not fitted", VehicleAxisName(q->axis));
+          c.target->estimate = Estimate{};
+          continue;
+        }
+        SetEstimate(*c.target, q->theta[j] / c.scale, physical(at, at), t95, have_covariance);
+      }
+    }
+  }
+  if (fit_delay) {
+    SetEstimate(s.rotor_delay_s, 1e-3 * tau_ms, physical(tau_coordinate, tau_coordinate), t95, have_covariance);
+    if (std::fabs(tau_ms) >= 1e3 * o.rotor_delay_max_s * (1.0 - 1e-9)) {
+      s.rotor_delay_s.determined = false;
+      s.rotor_delay_s.estimate.has_interval = false;
+      s.rotor_delay_s.why_not = Format("on the search bound %.1f ms: widen rotor_delay_max_s", 1e3 * o.rotor_delay_max_s);
+    }
+  }
+  // Inertia ratios and k: fitted ratios give the k by the delta method, or free k give the ratios.
+  SetInertiaEstimates(rigid, ratio_count, ratios, ratio_coordinate, coordinates, physical, t95, have_covariance, o, s);
   if (!o.fit_gyroscopic) {
     for (auto& r : s.inertia_ratio) NotAsked(r, "not fitted (fit_gyroscopic = false)");
   }
@@ -1465,19 +1696,7 @@ VehicleIdentificationSummary IdentifyVehicle(const VehicleLog& log, const Vehicl
   }
 
   // --- correlated pairs (of the fitted coordinates)
-  if (have_covariance) {
-    for (int i = 0; i < p; ++i) {
-      for (int j = i + 1; j < p; ++j) {
-        const VehicleParameter *a = coordinates[static_cast<std::size_t>(i)].target, *b = coordinates[static_cast<std::size_t>(j)].target;
-        if (!a->determined || !b->determined) continue;
-        const double rho = physical(i, j) / std::sqrt(physical(i, i) * physical(j, j));
-        if (std::fabs(rho) >= o.correlated_pair_threshold) s.correlated.push_back({a->name, b->name, rho});
-      }
-    }
-    std::sort(s.correlated.begin(), s.correlated.end(), [](const CorrelatedPair& p1, const CorrelatedPair& p2) {
-      return std::fabs(p1.correlation) > std::fabs(p2.correlation);
-    });
-  }
+  if (have_covariance) AddCorrelatedPairs(coordinates, physical, o, s);
   s.total_time_s = Seconds(started);
   return s;
 }
