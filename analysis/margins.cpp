@@ -190,7 +190,7 @@ DwellOutcome Dwell(const Airframe& airframe, const ControllerParams& params, con
   return std::visit(
       [&](const auto& p) {
         ControllerFor<std::decay_t<decltype(p)>> controller(airframe, p);
-        Plant plant(airframe, 1.0 / options.physics_rate_hz);
+        Plant plant(options.plant_airframe ? *options.plant_airframe : airframe, 1.0 / options.physics_rate_hz);
         plant.ResetToHover(options.hover_position_W_m);
         const Setpoint setpoint{.position_W_m = options.hover_position_W_m, .yaw_rad = 0.0};
         return RunDwell(controller, plant, plan, setpoint);

@@ -54,6 +54,9 @@ struct MarginOptions {
   int measure_periods = 3;     ///< whole periods in the Fourier window
   double physics_rate_hz = 1000.0;
   Eigen::Vector3d hover_position_W_m = Eigen::Vector3d::Zero();
+  /// The airframe flown when it is not the one the controller is built for (a dispersed case of
+  /// `quadtune validate`); null: the same airframe. The pointee must outlive the measurement.
+  const Airframe* plant_airframe = nullptr;
   /// A dwell whose residual (rms of what neither a linear trend nor the first three harmonics explain)
   /// exceeds this fraction of its first harmonic is not periodic at ω; when most dwells are so, the
   /// measurement is not valid (self-oscillation, instability bounded by the clamps, unsettled).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <sstream>
 
@@ -17,6 +18,8 @@
 #include "io/output_file.hpp"
 #include "io/problem_file.hpp"
 #include "optimize/validation.hpp"
+#include "report/plot.hpp"
+#include "report/validation_plots.hpp"
 
 namespace po = boost::program_options;
 
@@ -35,26 +38,40 @@ po::options_description Options() {
        "seed of the draws (not the problem's own: its spread's airframes are the ones tune saw).")
       ("widen", po::value<double>()->value_name("F")->default_value(1.0),
        "multiply every spread fraction of the problem by F (identified intervals are kept as they are).")
+      ("dispersions", po::value<std::string>()->value_name("D.yaml"),
+       "draw the cases from the validation: section of this file instead of the problem's own (or its spread).")
+      ("margins", po::bool_switch(),
+       "also measure every case's loop margins (tune's coarse sweep, ~10-40 ms per rate loop and case) and fail "
+       "the cases that break the problem's margin limits on its margin loops (GM >= 6 dB and PM >= 45 deg on the "
+       "rate loops when the problem has none).")
       ("sample", po::value<int>()->value_name("K"), "fly case K alone (the same case as in any run of N > K) and show it.")
       ("threads", po::value<int>()->value_name("T")->default_value(2), "threads, 1..256 (the result does not depend on it).")
-      ("out", po::value<std::string>()->value_name("DIR"), "write cases.csv and summary.json into DIR.")
+      ("out", po::value<std::string>()->value_name("DIR"),
+       "write cases.csv, summary.json and the figures (cost_distribution.svg, failure_map.svg, and "
+       "margin_distribution.svg with --margins) into DIR.")
       ("json", po::bool_switch(), "print the summary as ONE JSON object on stdout.")
       ("force", po::bool_switch(), "write into a non-empty --out folder, replacing its files.")
       ("help,h", "this help.");
   return d;
 }
 
+// Percentile q of the values that are numbers (an invalid margin measurement is NaN).
 double Percentile(std::vector<double> v, double q) {
+  std::erase_if(v, [](double x) { return std::isnan(x); });
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   const double at = q * static_cast<double>(v.size() - 1);
   const std::size_t i = static_cast<std::size_t>(std::floor(at));
   const double t = at - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] + t * (v[i + 1] - v[i]) : v[i];
+  if (i + 1 >= v.size() || t == 0.0) return v[i];
+  // A margin of +inf (no crossover in the sweep) above: the percentile is +inf, not inf − inf.
+  if (std::isinf(v[i + 1]) || std::isinf(v[i])) return v[i + 1];
+  return v[i] + t * (v[i + 1] - v[i]);
 }
 
 struct MetricColumn {
-  std::string scenario, metric;
+  std::string scenario, metric;  ///< scenario: the scenario's name, or the loop's key for a margin
+  bool of_loop = false;
   std::vector<double> values;
 };
 
@@ -64,7 +81,8 @@ std::vector<MetricColumn> Columns(const ValidationResult& r) {
   const std::size_t scenarios = r.cases.front().runs.size();
   for (std::size_t s = 0; s < scenarios; ++s) {
     const std::string name = r.cases.front().runs[s].scenario;
-    MetricColumn cost{name, "cost", {}}, overshoot{name, "overshoot_percent", {}}, saturated{name, "saturated_fraction", {}};
+    MetricColumn cost{name, "cost", false, {}}, overshoot{name, "overshoot_percent", false, {}},
+        saturated{name, "saturated_fraction", false, {}};
     for (const ValidationCase& c : r.cases) {
       cost.values.push_back(c.runs[s].cost);
       overshoot.values.push_back(c.runs[s].overshoot_percent);
@@ -74,44 +92,48 @@ std::vector<MetricColumn> Columns(const ValidationResult& r) {
     columns.push_back(std::move(overshoot));
     columns.push_back(std::move(saturated));
   }
-  return columns;
-}
-
-// The failure rate in each tenth of a quantity's drawn range (equal counts), to show what drives failures.
-std::vector<double> FailureRateByDecile(const ValidationResult& r, std::size_t quantity, std::vector<double>& edges) {
-  std::vector<std::pair<double, bool>> drawn;
-  for (const ValidationCase& c : r.cases) drawn.push_back({Named(c.quantities)[quantity].second, c.failed});
-  std::sort(drawn.begin(), drawn.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<double> rates;
-  edges.clear();
-  const std::size_t n = drawn.size();
-  for (std::size_t d = 0; d < 10; ++d) {
-    const std::size_t from = d * n / 10, to = (d + 1) * n / 10;
-    if (from >= to) continue;
-    int failed = 0;
-    for (std::size_t i = from; i < to; ++i) failed += drawn[i].second ? 1 : 0;
-    rates.push_back(static_cast<double>(failed) / static_cast<double>(to - from));
-    edges.push_back(drawn[to - 1].first);
+  for (std::size_t l = 0; l < r.cases.front().margins.size(); ++l) {
+    const std::string loop = LoopKey(r.cases.front().margins[l].loop);
+    MetricColumn gm{loop, "gain_margin_db", true, {}}, pm{loop, "phase_margin_deg", true, {}},
+        ms{loop, "peak_sensitivity_db", true, {}};
+    for (const ValidationCase& c : r.cases) {
+      const CaseMargin& m = c.margins[l];
+      gm.values.push_back(m.valid ? m.gain_margin_db : NAN);
+      pm.values.push_back(m.valid ? m.phase_margin_deg : NAN);
+      ms.values.push_back(m.valid ? m.peak_sensitivity_db : NAN);
+    }
+    columns.push_back(std::move(gm));
+    columns.push_back(std::move(pm));
+    columns.push_back(std::move(ms));
   }
-  return rates;
+  return columns;
 }
 
 std::string CasesCsv(const ValidationResult& r) {
   std::ostringstream csv;
   csv << "sample";
   if (r.cases.empty()) return csv.str() + "\n";
-  for (const auto& [name, value] : Named(r.cases.front().quantities)) csv << "," << name;
+  for (const std::string& name : r.quantity_names) csv << "," << name;
   for (const RunCost& run : r.cases.front().runs) {
     csv << "," << run.scenario << "_cost," << run.scenario << "_overshoot_percent," << run.scenario
         << "_saturated_fraction," << run.scenario << "_diverged";
   }
+  for (const CaseMargin& m : r.cases.front().margins) {
+    const std::string loop = LoopKey(m.loop);
+    csv << "," << loop << "_valid," << loop << "_gain_margin_db," << loop << "_phase_margin_deg," << loop
+        << "_peak_sensitivity_db";
+  }
   csv << ",cost,failed,why\n";
   for (const ValidationCase& c : r.cases) {
     csv << c.sample;
-    for (const auto& [name, value] : Named(c.quantities)) csv << "," << ShortestText(value);
+    for (const double value : c.quantities) csv << "," << ShortestText(value);
     for (const RunCost& run : c.runs) {
       csv << "," << ShortestText(run.cost) << "," << ShortestText(run.overshoot_percent) << ","
           << ShortestText(run.saturated_fraction) << "," << (run.diverged ? 1 : 0);
+    }
+    for (const CaseMargin& m : c.margins) {
+      csv << "," << (m.valid ? 1 : 0) << "," << ShortestText(m.gain_margin_db) << "," << ShortestText(m.phase_margin_deg)
+          << "," << ShortestText(m.peak_sensitivity_db);
     }
     csv << "," << ShortestText(c.cost) << "," << (c.failed ? 1 : 0) << ",\"" << c.why << "\"\n";
   }
@@ -125,13 +147,16 @@ std::string SummaryJson(const ValidationResult& r, const std::string& gains, con
   j.BeginDocument("validate").Field("gains", gains).Field("problem", problem);
   j.IntegerField("samples", static_cast<std::int64_t>(r.cases.size())).IntegerField("first_sample", o.first_sample);
   j.IntegerField("seed", static_cast<std::int64_t>(o.seed)).Field("widen", o.widen);
+  j.Field("dispersions", o.dispersions ? "validation" : "spread").Key("quantities").BeginArray();
+  for (const std::string& name : r.quantity_names) j.String(name);
+  j.EndArray().BoolField("margins", o.margins);
   j.IntegerField("failures", r.failures).Field("failure_probability", r.failure_probability);
   j.Key("failure_probability_ci95").BeginArray().Number(r.lower_95).Number(r.upper_95).EndArray();
   j.Key("metrics").BeginArray();
   for (const MetricColumn& m : Columns(r)) {
-    j.BeginObject().Field("scenario", m.scenario).Field("metric", m.metric);
+    j.BeginObject().Field(m.of_loop ? "loop" : "scenario", m.scenario).Field("metric", m.metric);
     j.Field("p05", Percentile(m.values, 0.05)).Field("p50", Percentile(m.values, 0.5));
-    j.Field("p95", Percentile(m.values, 0.95)).Field("max", *std::max_element(m.values.begin(), m.values.end()));
+    j.Field("p95", Percentile(m.values, 0.95)).Field("max", Percentile(m.values, 1.0));
     j.EndObject();
   }
   j.EndArray().Key("failed_cases").BeginArray();
@@ -143,20 +168,28 @@ std::string SummaryJson(const ValidationResult& r, const std::string& gains, con
 }
 
 // One case alone (--sample K): its draws and each run.
-void PrintCase(std::ostream& out, const ValidationCase& c) {
+void PrintCase(std::ostream& out, const ValidationCase& c, const std::vector<std::string>& quantity_names) {
   out << "case " << c.sample << ":";
-  for (const auto& [name, value] : Named(c.quantities)) out << " " << name << " " << Format("%.6g", value);
+  for (std::size_t i = 0; i < quantity_names.size(); ++i) {
+    out << " " << quantity_names[i] << " " << Format("%.6g", c.quantities[i]);
+  }
   out << "\n";
   for (const RunCost& run : c.runs) {
     out << Format("  %-12s cost %-10.4g overshoot %6.3g %%  saturated %5.3g %%%s\n", run.scenario.c_str(), run.cost,
                   run.overshoot_percent, 100.0 * run.saturated_fraction, run.diverged ? "  DIVERGED" : "");
+  }
+  for (const CaseMargin& m : c.margins) {
+    out << Format("  %-12s ", LoopKey(m.loop).c_str())
+        << (m.valid ? Format("GM %.3g dB  PM %.3g deg  Ms %.3g dB", m.gain_margin_db, m.phase_margin_deg, m.peak_sensitivity_db)
+                    : std::string("no valid measurement (diverged or not periodic)"))
+        << "\n";
   }
   out << (c.failed ? "FAILED: " + c.why : std::string("passed: no run diverged or broke a hard limit")) << "\n";
 }
 
 void PrintReport(std::ostream& out, const ValidationResult& r, const std::string& repeat) {
   const int n = static_cast<int>(r.cases.size());
-  if (n == 1) return PrintCase(out, r.cases.front());
+  if (n == 1) return PrintCase(out, r.cases.front(), r.quantity_names);
   out << Format("validate: %d cases, %d failed: failure probability %.4g (95 %% Clopper-Pearson interval [%.4g, %.4g]), "
                 "%.1f s\n",
                 n, r.failures, r.failure_probability, r.lower_95, r.upper_95, r.wall_time_s);
@@ -164,15 +197,15 @@ void PrintReport(std::ostream& out, const ValidationResult& r, const std::string
   for (const MetricColumn& m : Columns(r)) {
     out << Format("  %-12s %-20s %10.4g %10.4g %10.4g %10.4g\n", m.scenario.c_str(), m.metric.c_str(),
                   Percentile(m.values, 0.05), Percentile(m.values, 0.5), Percentile(m.values, 0.95),
-                  *std::max_element(m.values.begin(), m.values.end()));
+                  Percentile(m.values, 1.0));
   }
   if (r.failures > 0 && n >= 20) {
     out << "failure rate per tenth of each dispersed quantity (lowest tenth first; the tenth's upper edge):\n";
-    for (std::size_t q = 0; q < Named(r.cases.front().quantities).size(); ++q) {
+    for (std::size_t q = 0; q < r.quantity_names.size(); ++q) {
       std::vector<double> edges;
-      const std::vector<double> rates = FailureRateByDecile(r, q, edges);
+      const std::vector<double> rates = FailureRateByTenth(r, q, edges);
       if (edges.empty() || edges.front() == edges.back()) continue;  // not dispersed in this problem
-      out << Format("  %-26s", Named(r.cases.front().quantities)[q].first.c_str());
+      out << Format("  %-26s", r.quantity_names[q].c_str());
       for (std::size_t d = 0; d < rates.size(); ++d) out << Format(" %4.0f%%", 100.0 * rates[d]);
       out << Format("   (edges %.4g .. %.4g)\n", edges.front(), edges.back());
     }
@@ -185,17 +218,15 @@ void PrintReport(std::ostream& out, const ValidationResult& r, const std::string
   worst.resize(std::min<std::size_t>(worst.size(), 5));
   out << "worst cases (failed first, then by cost; replay one: " << repeat << " --sample K):\n";
   // Only the quantities this problem disperses.
-  const auto first = Named(r.cases.front().quantities);
+  const std::vector<double>& first = r.cases.front().quantities;
   std::vector<bool> varies(first.size(), false);
   for (const ValidationCase& c : r.cases) {
-    const auto q = Named(c.quantities);
-    for (std::size_t i = 0; i < q.size(); ++i) varies[i] = varies[i] || q[i].second != first[i].second;
+    for (std::size_t i = 0; i < first.size(); ++i) varies[i] = varies[i] || c.quantities[i] != first[i];
   }
   for (const ValidationCase* c : worst) {
     out << Format("  sample %-7d cost %-10.4g", c->sample, c->cost);
-    const auto q = Named(c->quantities);
-    for (std::size_t i = 0; i < q.size(); ++i) {
-      if (varies[i]) out << " " << q[i].first << " " << Format("%.4g", q[i].second);
+    for (std::size_t i = 0; i < first.size(); ++i) {
+      if (varies[i]) out << " " << r.quantity_names[i] << " " << Format("%.4g", c->quantities[i]);
     }
     out << (c->failed ? "  FAILED: " + c->why : std::string("")) << "\n";
   }
@@ -207,14 +238,21 @@ std::string ValidateHelp() {
   std::ostringstream h;
   h << "quadtune validate: how likely are these gains to fail? Monte-Carlo validation over dispersed airframes.\n\n"
        "Usage:\n"
-       "  quadtune validate --gains G.yaml --problem P.yaml [--samples N] [--seed S] [--widen F] [--threads T]\n"
-       "                    [--out DIR] [--json] [--force]\n"
-       "  quadtune validate --gains G.yaml --problem P.yaml [--seed S] [--widen F] --sample K\n\n"
+       "  quadtune validate --gains G.yaml --problem P.yaml [--dispersions D.yaml] [--samples N] [--seed S]\n"
+       "                    [--widen F] [--margins] [--threads T] [--out DIR] [--json] [--force]\n"
+       "  quadtune validate --gains G.yaml --problem P.yaml [--dispersions D.yaml] [--seed S] [--widen F]\n"
+       "                    [--margins] --sample K\n\n"
     << Options()
-    << "\nEach case draws an airframe from the problem's spread (its distribution and fractions, or the airframe's\n"
-       "identified intervals: mass, inertia, thrust and torque coefficients, motor lag and delay) and flies every\n"
-       "scenario of the problem. A case fails when a run diverges or breaks a hard limit of the problem\n"
-       "(max_overshoot_percent, max_saturated_fraction); margin limits are not checked per case. The report\n"
+    << "\nEach case is drawn from the problem's validation: section (or --dispersions): per quantity a uniform\n"
+       "range or a (truncated) normal, or the airframe's identified interval, with correlations between pairs.\n"
+       "The quantities: mass_factor, inertia_factor, thrust_coefficient_factor, torque_coefficient_factor,\n"
+       "motor_time_constant_s, motor_delay_s, cog_x_m, cog_y_m (centre of gravity offset), battery_sag (the\n"
+       "fraction of the top rotor speed lost), gyro_noise_rad_s and latency_s (added to each scenario's sensors)\n"
+       "and wind_factor (on each scenario's wind). Without a validation: section each case is an airframe of the\n"
+       "problem's spread (mass, inertia, thrust coefficient, motor lag and delay). Every case flies every scenario\n"
+       "of the problem; the controller keeps the nominal model. A case fails when a run diverges or breaks a\n"
+       "hard limit of the problem (max_overshoot_percent, max_saturated_fraction) or, with --margins, a margin\n"
+       "limit. An example: configs/dispersions/paper_quad.yaml; docs/validation.md. The report\n"
        "gives the failure probability with its exact 95 % interval (Clopper-Pearson: 0 failures of 1000 still\n"
        "means up to 0.37 %), percentiles of each run's cost, overshoot and saturation, the failure rate per\n"
        "tenth of each dispersed quantity, and the worst cases. Case K is drawn from its own random stream\n"
@@ -254,6 +292,22 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
   const std::filesystem::path gains_path = vm["gains"].as<std::string>();
   const ProblemFile file = ReadProblemFile(problem_path);
   const GainsFile gains = ReadGainsFile(gains_path, FamilyName(file.problem.initial), &file.problem.airframe);
+  if (vm.count("dispersions")) {
+    o.dispersions = ReadDispersionsFile(vm["dispersions"].as<std::string>(), file.problem.airframe);
+  } else {
+    o.dispersions = file.validation;
+  }
+  if (vm["margins"].as<bool>()) {
+    o.margins = true;
+    const HardLimits& limits = file.problem.limits;
+    if (limits.HasMarginLimits()) {
+      o.margin_limits = limits.margins;
+      o.margin_loops = limits.margin_loops;
+    } else {
+      o.margin_limits = {.min_gain_margin_db = 6.0, .min_phase_margin_deg = 45.0, .max_peak_sensitivity_db = kNoMargin};
+      o.margin_loops = {{LoopId::Kind::kRate, 0}, {LoopId::Kind::kRate, 1}, {LoopId::Kind::kRate, 2}};
+    }
+  }
   const bool force = vm["force"].as<bool>();
   std::optional<std::filesystem::path> out_dir;
   if (vm.count("out")) {
@@ -268,7 +322,9 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
     throw InputError(gains_path.string() + ": " + e.what());
   }
   const std::string repeat = "quadtune validate --gains " + gains_path.string() + " --problem " + problem_path.string() +
-                             " --seed " + std::to_string(o.seed) + (o.widen != 1.0 ? " --widen " + ShortestText(o.widen) : "");
+                             (vm.count("dispersions") ? " --dispersions " + vm["dispersions"].as<std::string>() : "") +
+                             " --seed " + std::to_string(o.seed) + (o.widen != 1.0 ? " --widen " + ShortestText(o.widen) : "") +
+                             (o.margins ? " --margins" : "");
   const std::string json = SummaryJson(result, gains_path.string(), problem_path.string(), o);
   std::ostream& text = vm["json"].as<bool>() ? err : out;
   PrintReport(text, result, repeat);
@@ -276,9 +332,30 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
     OutputFile cases(*out_dir / "cases.csv", true), summary(*out_dir / "summary.json", true);
     cases.stream() << CasesCsv(result);
     summary.stream() << json;
+    std::vector<std::string> written = {"cases.csv", "summary.json"};
+    // The figures need more than one case; a figure that cannot be drawn is a warning, not a lost result.
+    std::vector<std::unique_ptr<OutputFile>> figures;
+    if (result.cases.size() > 1) {
+      auto draw = [&](const std::string& name, const PlotFigure& figure) {
+        auto figure_file = std::make_unique<OutputFile>(*out_dir / name, true);
+        try {
+          PlotPanels(figure, *figure_file);
+          figures.push_back(std::move(figure_file));
+          written.push_back(name);
+        } catch (const std::exception& e) {
+          err << "warning: " << name << " not drawn: " << e.what() << "\n";
+        }
+      };
+      draw("cost_distribution.svg", CostDistributionFigure(result));
+      draw("failure_map.svg", FailureMapFigure(result));
+      if (o.margins) draw("margin_distribution.svg", MarginDistributionFigure(result, o.margin_limits));
+    }
     cases.Commit();
     summary.Commit();
-    text << "outputs:  " << out_dir->string() << "/ cases.csv, summary.json\n";
+    for (const auto& figure : figures) figure->Commit();
+    text << "outputs:  " << out_dir->string() << "/";
+    for (std::size_t i = 0; i < written.size(); ++i) text << (i ? ", " : " ") << written[i];
+    text << "\n";
   }
   if (vm["json"].as<bool>()) out << json;
   return kExitOk;

@@ -21,6 +21,15 @@ double Sum3(const double v[3]) { return v[0] + v[1] + v[2]; }
 Objective::Objective(Problem problem) : problem_(std::move(problem)) {
   problem_.Validate();
   plants_ = SpreadAirframes(problem_.airframe, problem_.spread);
+  const std::vector<GivenCase>& given = problem_.spread.given;
+  if (std::any_of(given.begin(), given.end(), [](const GivenCase& g) { return !g.world.IsNominal(); })) {
+    const std::size_t nominal = plants_.size() - given.size();  // 1 when the nominal airframe flies first
+    for (const ScenarioTerm& term : problem_.scenarios) {
+      for (std::size_t k = 0; k < plants_.size(); ++k) {
+        worlds_.push_back(k < nominal ? term.scenario : ScenarioInWorld(term.scenario, given[k - nominal].world));
+      }
+    }
+  }
   full_ = std::visit([](const auto& p) { return ParameterSpace(p); }, problem_.initial);
   full_initial_ = std::visit([](const auto& p) { return ToVector(p); }, problem_.initial);
   for (int i = 0; i < static_cast<int>(full_.size()); ++i) {
@@ -130,11 +139,15 @@ double Objective::RunCostOf(const Scenario& scenario, const ScenarioFigures& f, 
   return std::isfinite(cost) ? cost : kDivergencePenalty;
 }
 
+const Scenario& Objective::ScenarioOf(std::size_t term, std::size_t plant) const {
+  return worlds_.empty() ? problem_.scenarios[term].scenario : worlds_[term * plants_.size() + plant];
+}
+
 RunCost Objective::CostOfRun(std::size_t term_index, std::size_t k, const ScenarioFigures& f) const {
   const ScenarioTerm& term = problem_.scenarios[term_index];
   RunCost run{.scenario = term.scenario.name, .spread_index = static_cast<int>(k), .cost = 0.0,
               .overshoot_percent = 0.0, .saturated_fraction = 0.0, .diverged = true};
-  run.cost = term.weight * RunCostOf(term.scenario, f, problem_.limits);
+  run.cost = term.weight * RunCostOf(ScenarioOf(term_index, k), f, problem_.limits);
   run.diverged = f.result.diverged();
   run.saturated_fraction = f.saturated_fraction;
   if (f.step) {
@@ -153,7 +166,7 @@ RunCost Objective::Fly(const ControllerParams* params, std::size_t term_index, s
   if (params == nullptr) return crash;  // a vector the controller cannot take ranks as the worst crash
   try {
     return CostOfRun(term_index, k,
-                     RunScenario(plants_[k], problem_.airframe, *params, term.scenario, problem_.simulation, [](const Sample&) {}));
+                     RunScenario(plants_[k], problem_.airframe, *params, ScenarioOf(term_index, k), problem_.simulation, [](const Sample&) {}));
   } catch (const std::exception&) {
     // Parameters the controller rejects (e.g. outside their valid range): the worst crash.
   }
@@ -166,7 +179,7 @@ void Objective::FlyInLanes(const ControllerParams& params, std::span<const std::
   try {
     std::vector<LaneRun> lanes;
     for (const std::size_t task : run_tasks) {
-      lanes.push_back({&plants_[task % spread], &problem_.airframe, &problem_.scenarios[task / spread].scenario});
+      lanes.push_back({&plants_[task % spread], &problem_.airframe, &ScenarioOf(task / spread, task % spread)});
     }
     const std::vector<ScenarioFigures> figures =
         RunScenariosInLanes(lanes, params, problem_.simulation);

@@ -94,9 +94,12 @@ class Objective {
   void FlyInLanes(const ControllerParams& params, std::span<const std::size_t> run_tasks,
                   std::vector<RunCost>& runs) const noexcept;
   [[nodiscard]] RunCost CostOfRun(std::size_t term, std::size_t plant, const ScenarioFigures& figures) const;
+  /// The scenario of term `term` as flown by plant `plant` (in that plant's world when it has one).
+  [[nodiscard]] const Scenario& ScenarioOf(std::size_t term, std::size_t plant) const;
 
   Problem problem_;
   std::vector<Airframe> plants_;        // spread airframes
+  std::vector<Scenario> worlds_;        // term × spread + plant: the scenarios in the given cases' worlds (or none)
   std::vector<ParameterInfo> full_;     // the whole parameter space of the family
   std::vector<ParameterInfo> tuned_;
   std::vector<int> tuned_index_;        // position of each tuned parameter in full_

@@ -78,6 +78,16 @@ void Problem::Validate() const {
   }
   const Spread& s = spread;
   if (s.samples < 0 || s.samples > 1000) throw std::invalid_argument("spread.samples: expected 0..1000");
+  if (s.given.size() > 1000) throw std::invalid_argument("spread: expected at most 1000 given cases");
+  for (const GivenCase& g : s.given) {
+    g.airframe.Validate();
+    const CaseWorld& w = g.world;
+    if (!(w.extra_gyro_noise_rad_s >= 0.0 && w.extra_gyro_noise_rad_s <= 100.0) ||
+        !(w.extra_latency_s >= 0.0 && w.extra_latency_s <= 1.0) || !(w.wind_factor >= 0.0 && w.wind_factor <= 100.0)) {
+      throw std::invalid_argument("spread: a given case's world is out of range (gyro noise 0..100 rad/s, latency 0..1 s, "
+                                  "wind factor 0..100)");
+    }
+  }
   if (s.first_sample < 0) throw std::invalid_argument("spread.first_sample: expected 0 or more");
   for (double f : {s.mass_fraction, s.inertia_fraction, s.thrust_coefficient_fraction,
                    s.motor_time_constant_fraction, s.motor_delay_fraction}) {
@@ -128,8 +138,25 @@ void Problem::Validate() const {
   }
 }
 
+Scenario ScenarioInWorld(const Scenario& scenario, const CaseWorld& world) {
+  Scenario s = scenario;
+  SensorParams& sensors = s.environment.sensors;
+  sensors.gyro_noise_rad_s = std::hypot(sensors.gyro_noise_rad_s, world.extra_gyro_noise_rad_s);
+  sensors.latency_s += world.extra_latency_s;
+  WindParams& wind = s.environment.wind;
+  for (WindSegment& segment : wind.mean) segment.velocity_W_m_s *= world.wind_factor;
+  for (Gust& gust : wind.gusts) gust.amplitude_W_m_s *= world.wind_factor;
+  if (world.environment_seed) s.environment.seed = *world.environment_seed;
+  return s;
+}
+
 std::vector<Airframe> SpreadAirframes(const Airframe& nominal, const Spread& spread) {
   std::vector<Airframe> airframes;
+  if (!spread.given.empty()) {
+    if (spread.include_nominal) airframes.push_back(nominal);
+    for (const GivenCase& g : spread.given) airframes.push_back(g.airframe);
+    return airframes;
+  }
   if (spread.include_nominal || spread.samples == 0) airframes.push_back(nominal);
   for (int k = 0; k < spread.samples; ++k) {
     Random random(Random::Derive(spread.seed, static_cast<std::uint64_t>(spread.first_sample + k)));

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,30 @@ struct ScenarioTerm {
 /// Only the ratios of the weights matter; far larger ones would overflow the cost (a crash costs up to
 /// 2·kDivergencePenalty per run before weighting, cost/objective.hpp). Problem::Validate also refuses all 0.
 inline constexpr double kMaxScenarioWeight = 1e6;
+
+/// What a dispersed case changes in the world of every scenario it flies (quadtune validate's
+/// dispersions, optimize/dispersions.hpp): extra gyro noise (added in quadrature to the scenario's σ),
+/// extra sensor latency (added to the scenario's, then rounded to whole physics steps as every latency
+/// is), a factor on the scenario's mean wind and gusts (turbulence follows the mean wind), and the
+/// seed of its turbulence and sensor noise (none: the scenario's own), so that cases differ in those too.
+struct CaseWorld {
+  double extra_gyro_noise_rad_s = 0.0;
+  double extra_latency_s = 0.0;
+  double wind_factor = 1.0;
+  std::optional<std::uint64_t> environment_seed{};
+  [[nodiscard]] bool IsNominal() const {
+    return extra_gyro_noise_rad_s == 0.0 && extra_latency_s == 0.0 && wind_factor == 1.0 && !environment_seed;
+  }
+};
+
+/// One dispersed case given whole rather than drawn by the spread: the airframe flown and its world.
+struct GivenCase {
+  Airframe airframe;
+  CaseWorld world;
+};
+
+/// The scenario as case `world` changes it.
+Scenario ScenarioInWorld(const Scenario& scenario, const CaseWorld& world);
 
 /// Robustness spread: the plant of every scenario is also flown with `samples` perturbed airframes
 /// (the controller keeps the nominal model). Each quantity is scaled by (1 + δ), δ uniform in
@@ -46,6 +71,9 @@ struct Spread {
   /// Index of the first perturbed airframe: sample k draws from its own stream (seed, k), so samples
   /// first_sample .. first_sample + samples − 1 are the same whatever the batch they are drawn in.
   int first_sample = 0;
+  /// When not empty, the perturbed airframes are these (after the nominal one if included), each with
+  /// its world; samples, distribution, fractions and seed are then not used.
+  std::vector<GivenCase> given{};
 };
 
 /// Limits a tuning must respect; violated limits add a penalty (and are reported as constraints).
@@ -95,7 +123,8 @@ struct Problem {
   void Validate() const;
 };
 
-/// The perturbed airframes of a spread (deterministic for the seed), nominal first if included.
+/// The perturbed airframes of a spread (deterministic for the seed, or the given ones), nominal first if
+/// included.
 std::vector<Airframe> SpreadAirframes(const Airframe& nominal, const Spread& spread);
 
 }  // namespace quadtune

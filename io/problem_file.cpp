@@ -13,6 +13,7 @@
 #include "io/input_error.hpp"
 #include "io/number_text.hpp"
 #include "io/yaml_reader.hpp"
+#include "optimize/dispersions.hpp"
 #include "core/control_common.hpp"
 
 namespace quadtune {
@@ -368,6 +369,65 @@ Spread ReadSpread(YamlMap& root) {
   return s;
 }
 
+[[noreturn]] void ThrowLocated(const Context& c, const std::vector<ScenarioTerm>& scenarios,
+                               const std::string& prefix, const std::invalid_argument& e);
+
+// validation: {QUANTITY: {distribution: uniform|normal, min, max, mean, sigma, from_identified}, …,
+//              correlations: {QUANTITY: {QUANTITY: rho}}} (optimize/dispersions.hpp).
+Dispersions ReadDispersions(const Context& c, YamlMap& root, const Airframe& airframe) {
+  Dispersions d;
+  YamlMap& m = root.Map("validation");
+  for (const DispersedQuantityInfo& info : DispersibleQuantities()) {
+    if (!m.Has(info.key)) continue;
+    YamlMap& q = m.Map(info.key);
+    DispersedQuantity dq;
+    dq.kind = info.kind;
+    const std::string distribution = q.Text("distribution", "uniform or normal");
+    if (distribution == "normal") {
+      dq.distribution = DispersedQuantity::Distribution::kNormal;
+    } else if (distribution != "uniform") {
+      q.Fail("distribution", "uniform or normal", Quoted(distribution));
+    }
+    if (const auto b = OptionalBool(q, "from_identified")) dq.from_identified = *b;
+    const bool uniform = dq.distribution == DispersedQuantity::Distribution::kUniform;
+    if (dq.from_identified) {
+      for (const char* key : {"min", "max", "mean", "sigma"}) {
+        if (q.Has(key)) q.Fail(key, "no range, mean or sigma beside from_identified: true (the interval gives them)", "one");
+      }
+    } else if (uniform) {
+      dq.lower = q.Number("min", info.unit);
+      dq.upper = q.Number("max", info.unit);
+      for (const char* key : {"mean", "sigma"}) {
+        if (q.Has(key)) q.Fail(key, "min and max only for a uniform distribution", "a " + std::string(key));
+      }
+    } else {
+      dq.sigma = q.Number("sigma", info.unit);
+      if (const auto mean = q.OptionalNumber("mean", info.unit)) dq.mean = *mean;
+      if (const auto lower = q.OptionalNumber("min", info.unit)) dq.lower = *lower;
+      if (const auto upper = q.OptionalNumber("max", info.unit)) dq.upper = *upper;
+    }
+    d.quantities.push_back(dq);
+  }
+  if (m.Has("correlations")) {
+    YamlMap& correlations = m.Map("correlations");
+    for (const DispersedQuantityInfo& a : DispersibleQuantities()) {
+      if (!correlations.Has(a.key)) continue;
+      YamlMap& with = correlations.Map(a.key);
+      for (const DispersedQuantityInfo& b : DispersibleQuantities()) {
+        if (with.Has(b.key)) d.correlations.push_back({.a = a.kind, .b = b.kind, .rho = with.Number(b.key, "")});
+      }
+    }
+  }
+  m.RejectUnknown();  // a misspelt quantity is named before "none dispersed"
+  if (d.quantities.empty()) root.Fail("validation", "at least one dispersed quantity (" + DispersibleQuantityKeys() + ")", "none");
+  try {
+    d.Validate(airframe);
+  } catch (const std::invalid_argument& e) {
+    ThrowLocated(c, {}, "", e);
+  }
+  return d;
+}
+
 // The margin_loops list, taken out of the limits map before the strict reader sees it (as tune is).
 struct LoopList {
   std::optional<YAML::Node> node;
@@ -631,6 +691,7 @@ ProblemFile ReadProblemFile(const std::filesystem::path& path) {
   problem.limits = ReadLimits(c, root, margin_loops);
   problem.simulation = ReadSimulation(root, problem.initial, problem.airframe);
   file.options = ReadOptimizer(root);
+  if (root.Has("validation")) file.validation = ReadDispersions(c, root, problem.airframe);
   root.RejectUnknown();
 
   try {
@@ -660,6 +721,16 @@ ProblemFile ReadProblemFile(const std::filesystem::path& path) {
     }
   }
   return file;
+}
+
+Dispersions ReadDispersionsFile(const std::filesystem::path& path, const Airframe& airframe) {
+  YamlMap::LoadFile(path, "dispersions file");
+  const YAML::Node raw = YAML::LoadFile(path.string());
+  Context c{path, std::make_shared<YamlLines>(path)};
+  YamlMap root(c.lines, raw, "", LineOfNode(raw));
+  Dispersions d = ReadDispersions(c, root, airframe);
+  root.RejectUnknown();
+  return d;
 }
 
 }  // namespace quadtune

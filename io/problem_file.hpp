@@ -18,6 +18,10 @@
 //             max_peak_sensitivity_db, margin_loops: [rate|rate_roll|rate_pitch|rate_yaw|position|
 //             position_x|position_y|position_z, …] (default when a margin limit is given: rate)}
 //   simulation?: {physics_rate_hz, max_distance_m, max_body_rate_rad_s, max_tilt_deg}
+//   validation?: {QUANTITY: {distribution: uniform|normal, min, max (uniform: the range; normal: the
+//                truncation), mean, sigma (normal), from_identified: true|false}, …,
+//                correlations?: {QUANTITY: {QUANTITY: rho}}}   (quadtune validate's dispersions;
+//                QUANTITY from optimize/dispersions.hpp: mass_factor, cog_x_m, battery_sag, latency_s, …)
 //   optimizer?: {threads, global: STAGE, local: STAGE}
 //     STAGE = {enabled?: true|false, algorithm, local_algorithm, max_evaluations, max_time_s,
 //              relative_x_tolerance, relative_f_tolerance, seed, population} (each optional; defaults
@@ -26,11 +30,13 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "cost/problem.hpp"
+#include "optimize/dispersions.hpp"
 #include "optimize/tuner.hpp"
 
 namespace quadtune {
@@ -48,11 +54,17 @@ struct ProblemFile {
   /// Things worth saying that are not errors (an initial value outside its search bounds, gains made
   /// for another airframe), one line each.
   std::vector<std::string> notes;
+  /// The validation: section: what `quadtune validate` disperses (none: the spread).
+  std::optional<Dispersions> validation;
 };
 
 /// Reads and checks `path`, its airframe and its gains file, including Problem::Validate() and
 /// TunerOptions::Validate() (their messages located at the key's line). Throws InputError.
 ProblemFile ReadProblemFile(const std::filesystem::path& path);
+
+/// A file whose one key is `validation:`, read as that section of a problem on `airframe` (validate
+/// --dispersions). Throws InputError.
+Dispersions ReadDispersionsFile(const std::filesystem::path& path, const Airframe& airframe);
 
 /// configs/problems/dclipid_paper.yaml of the bundled configs: the default problem.
 std::filesystem::path DefaultProblemPath();

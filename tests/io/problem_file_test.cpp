@@ -449,5 +449,45 @@ TEST(ProblemFile, FirmwareKeys) {
   EXPECT_EQ(ReadProblemFile(path).problem.firmware, Firmware::kNone);
 }
 
+
+TEST(ProblemFileValidation, TheValidationSectionIsReadWithItsCorrelations) {
+  ScratchDir dir;
+  const auto path = WriteFile(dir / "problem.yaml",
+                              DefaultText() +
+                                  "validation:\n"
+                                  "  latency_s: {distribution: uniform, min: 0, max: 0.002}\n"
+                                  "  mass_factor: {distribution: normal, sigma: 0.05, max: 1.2}\n"
+                                  "  inertia_factor: {distribution: normal, sigma: 0.05}\n"
+                                  "  correlations: {mass_factor: {inertia_factor: 0.6}}\n");
+  const ProblemFile file = ReadProblemFile(path);
+  ASSERT_TRUE(file.validation.has_value());
+  const Dispersions& d = *file.validation;
+  ASSERT_EQ(d.quantities.size(), 3u);
+  EXPECT_EQ(d.quantities[0].kind, DispersedKind::kMassFactor);  // the order of DispersibleQuantities
+  EXPECT_EQ(d.quantities[0].distribution, DispersedQuantity::Distribution::kNormal);
+  EXPECT_EQ(d.quantities[0].upper, 1.2);
+  EXPECT_TRUE(std::isnan(d.quantities[0].mean));  // the nominal value, filled when resolved
+  EXPECT_EQ(d.quantities[2].kind, DispersedKind::kLatency);
+  EXPECT_EQ(d.quantities[2].upper, 0.002);
+  ASSERT_EQ(d.correlations.size(), 1u);
+  EXPECT_EQ(d.correlations[0].rho, 0.6);
+  EXPECT_FALSE(ReadProblemFile(WriteFile(dir / "plain.yaml", DefaultText())).validation.has_value());
+}
+
+TEST(ProblemFileValidation, BadDispersionsAreOneLineAtTheirKey) {
+  ScratchDir dir;
+  const std::string base = DefaultText() + "validation:\n";
+  ExpectAt(Error(dir, base + "  mass_factor: {distribution: uniform, min: 0.9}\n"), "mass_factor:", "validation.mass_factor.max");
+  ExpectAt(Error(dir, base + "  mass_factor: {distribution: uniform, min: 1.2, max: 0.9}\n"), "mass_factor:",
+           "validation.mass_factor");
+  ExpectAt(Error(dir, base + "  battery_sag: {distribution: normal, sigma: 0.1, mean: 0.95}\n"), "battery_sag:",
+           "validation.battery_sag.mean");
+  ExpectAt(Error(dir, base + "  motor_delay_s: {distribution: uniform, from_identified: true}\n"), "motor_delay_s:",
+           "validation.motor_delay_s.from_identified");
+  ExpectContains(Error(dir, base + "  mass_factor: {distribution: uniform, min: 0.9, max: 1.1}\n"
+                                   "  correlations: {mass_factor: {mass_factor: 0.5}}\n"),
+                 "expected two different quantities, found mass_factor twice");
+}
+
 }  // namespace
 }  // namespace quadtune::app
