@@ -41,6 +41,11 @@ void Problem::Validate() const {
   if (scenarios.empty()) throw std::invalid_argument("scenarios: expected at least one scenario");
   for (const ScenarioTerm& term : scenarios) {
     term.scenario.Validate();
+    try {  // the sensors against the physics rate, here: inside a run it would rank as a crash
+      term.scenario.environment.sensors.Validate(simulation.physics_rate_hz);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("scenarios." + term.scenario.name + "." + e.what());
+    }
     if (!(term.weight >= 0.0 && term.weight <= kMaxScenarioWeight)) {
       throw std::invalid_argument("scenarios." + term.scenario.name + ".weight: expected a weight from 0 to " +
                                   Format("%g", kMaxScenarioWeight) +

@@ -272,7 +272,31 @@ std::vector<std::pair<std::string, std::pair<double, double>>> ReadBounds(
   return bounds;
 }
 
+// sensors: {gyro_noise_rad_s, position_noise_m, velocity_noise_m_s, latency_s, gyro_cutoff_hz}: what the
+// controller sees instead of the true state (core/environment.hpp SensorParams); each key optional, on top
+// of `base` (the problem's sensors for a scenario's own).
+SensorParams ReadSensors(YamlMap& parent, const SensorParams& base) {
+  SensorParams sensors = base;
+  if (!parent.Has("sensors")) return sensors;
+  YamlMap& m = parent.Map("sensors");
+  const struct {
+    const char* key;
+    const char* unit;
+    double upper;
+    double* value;
+  } fields[] = {{"gyro_noise_rad_s", "rad/s", 100.0, &sensors.gyro_noise_rad_s},
+                {"position_noise_m", "m", 100.0, &sensors.position_noise_m},
+                {"velocity_noise_m_s", "m/s", 100.0, &sensors.velocity_noise_m_s},
+                {"latency_s", "s", 1.0, &sensors.latency_s},
+                {"gyro_cutoff_hz", "Hz", 1e5, &sensors.gyro_cutoff_hz}};
+  for (const auto& f : fields) {
+    if (const auto v = OptionalNumberIn(m, f.key, f.unit, 0.0, f.upper)) *f.value = *v;
+  }
+  return sensors;
+}
+
 std::vector<ScenarioTerm> ReadScenarios(YamlMap& root, const YAML::Node& raw) {
+  const SensorParams problem_sensors = ReadSensors(root, SensorParams{});
   const std::string expected = "a list of scenarios, e.g. [{name: step, weight: 1}]";
   if (!raw.IsDefined() || !raw.IsSequence() || raw.size() == 0) {
     if (!root.Has("scenarios")) root.Fail("scenarios", expected, "no such key");
@@ -332,6 +356,7 @@ std::vector<ScenarioTerm> ReadScenarios(YamlMap& root, const YAML::Node& raw) {
     if (s.kind == ScenarioKind::kWaypoint || s.kind == ScenarioKind::kHover) {
       if (const auto seed = OptionalSeed(m, "seed")) s.environment.seed = *seed;
     }
+    s.environment.sensors = ReadSensors(m, problem_sensors);
     terms.push_back(std::move(term));
   }
   return terms;

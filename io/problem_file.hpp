@@ -9,7 +9,9 @@
 //   scenarios: [{name: step|sine|waypoint|wind-hover, label?, weight? (1), duration_s?,
 //                amplitude_m?: [x, y, z] (step, sine, waypoint), start_m?: [x, y, z],
 //                angular_frequency_rad_s?: [x, y, z] (sine), arrival_radius_m? (waypoint),
-//                seed? (waypoint, wind-hover: turbulence)}, …]
+//                seed? (waypoint, wind-hover: turbulence), sensors? (as below, this scenario's)}, …]
+//   sensors?: {gyro_noise_rad_s, position_noise_m, velocity_noise_m_s (σ per physics step), latency_s,
+//              gyro_cutoff_hz}   (what every scenario's controller sees; default ideal sensors)
 //   spread?: {samples, distribution: uniform|normal, mass_fraction, inertia_fraction,
 //             thrust_coefficient_fraction, motor_time_constant_fraction, motor_delay_fraction,
 //             motor_from_identified_intervals: true|false, airframe_from_identified_intervals: true|false,

@@ -489,5 +489,35 @@ TEST(ProblemFileValidation, BadDispersionsAreOneLineAtTheirKey) {
                  "expected two different quantities, found mass_factor twice");
 }
 
+TEST(ProblemFileSensors, TheProblemsSensorsReachEveryScenarioAndAScenarioMayChangeThem) {
+  ScratchDir dir;
+  std::string text = DefaultText();
+  text = Replace(text, "  - {name: sine, weight: 1.0, duration_s: 19.0}",
+                 "  - {name: sine, weight: 1.0, duration_s: 19.0, sensors: {latency_s: 0.004, gyro_noise_rad_s: 0}}");
+  text += "sensors: {gyro_noise_rad_s: 0.01, gyro_cutoff_hz: 80}\n";
+  const ProblemFile file = ReadProblemFile(WriteFile(dir / "problem.yaml", text));
+  ASSERT_EQ(file.problem.scenarios.size(), 2u);
+  const SensorParams& step = file.problem.scenarios[0].scenario.environment.sensors;
+  EXPECT_EQ(step.gyro_noise_rad_s, 0.01);
+  EXPECT_EQ(step.gyro_cutoff_hz, 80.0);
+  EXPECT_EQ(step.latency_s, 0.0);
+  const SensorParams& sine = file.problem.scenarios[1].scenario.environment.sensors;
+  EXPECT_EQ(sine.gyro_noise_rad_s, 0.0);
+  EXPECT_EQ(sine.gyro_cutoff_hz, 80.0);
+  EXPECT_EQ(sine.latency_s, 0.004);
+  // Without the key the sensors are ideal, as the bundled problems fly.
+  EXPECT_TRUE(ReadProblemFile(WriteFile(dir / "plain.yaml", DefaultText())).problem.scenarios[0].scenario.environment.sensors.IsIdeal());
+}
+
+TEST(ProblemFileSensors, BadSensorsAreOneLineAtTheirKey) {
+  ScratchDir dir;
+  ExpectAt(Error(dir, DefaultText() + "sensors: {gyro_noise_rad_s: -1}\n"), "sensors:", "sensors.gyro_noise_rad_s");
+  ExpectAt(Error(dir, DefaultText() + "sensors: {gyro_lpf: 1}\n"), "sensors:", "sensors.gyro_lpf");
+  // A cut-off above the Nyquist frequency of the 1 kHz physics, on the scenario that has it.
+  const Failure nyquist = Error(dir, Replace(DefaultText(), "  - {name: step, weight: 1.0}",
+                                             "  - {name: step, weight: 1.0, sensors: {gyro_cutoff_hz: 600}}"));
+  ExpectContains(nyquist, "scenarios[0].sensors.gyro_cutoff_hz: expected 0 (off) or a cutoff below half the physics rate");
+}
+
 }  // namespace
 }  // namespace quadtune::app
