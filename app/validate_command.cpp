@@ -18,6 +18,7 @@
 #include "io/output_file.hpp"
 #include "io/problem_file.hpp"
 #include "optimize/validation.hpp"
+#include "report/html_pages.hpp"
 #include "report/plot.hpp"
 #include "report/validation_plots.hpp"
 
@@ -47,8 +48,8 @@ po::options_description Options() {
       ("sample", po::value<int>()->value_name("K"), "fly case K alone (the same case as in any run of N > K) and show it.")
       ("threads", po::value<int>()->value_name("T")->default_value(2), "threads, 1..256 (the result does not depend on it).")
       ("out", po::value<std::string>()->value_name("DIR"),
-       "write cases.csv, summary.json and the figures (cost_distribution.svg, failure_map.svg, and "
-       "margin_distribution.svg with --margins) into DIR.")
+       "write cases.csv, summary.json, the figures (cost_distribution.svg, failure_map.svg, and "
+       "margin_distribution.svg with --margins) and report.html (one self-contained page) into DIR.")
       ("json", po::bool_switch(), "print the summary as ONE JSON object on stdout.")
       ("force", po::bool_switch(), "write into a non-empty --out folder, replacing its files.")
       ("help,h", "this help.");
@@ -232,6 +233,55 @@ void PrintReport(std::ostream& out, const ValidationResult& r, const std::string
   }
 }
 
+// report.html: the summary, the metrics and the tenths as tables, the figures, the report as printed.
+std::string ValidateHtml(const ValidationResult& r, const std::string& command_line, const std::string& gains,
+                         const std::string& problem, const std::string& dispersions, const ValidationOptions& o,
+                         const std::vector<HtmlFigure>& figures, const std::string& printed) {
+  HtmlPage page{.title = "quadtune validate: " + gains + " on " + problem,
+                .command_line = command_line,
+                .summary = {},
+                .notes = {},
+                .tables = {},
+                .figures = figures,
+                .texts = {{"the report as printed", printed}},
+                .inputs = {{"gains", gains}, {"problem", problem}}};
+  if (!dispersions.empty()) page.inputs.push_back({"dispersions", dispersions});
+  page.summary = {{"cases", Format("%zu (samples %d .. %d, seed %llu)", r.cases.size(), o.first_sample,
+                                   o.first_sample + static_cast<int>(r.cases.size()) - 1,
+                                   static_cast<unsigned long long>(o.seed))},
+                  {"failed", Format("%d: failure probability %.4g, 95 %% interval [%.4g, %.4g] (Clopper-Pearson)",
+                                    r.failures, r.failure_probability, r.lower_95, r.upper_95)},
+                  {"drawn from", o.dispersions ? "the validation: dispersions" : "the problem's spread"},
+                  {"margins per case", o.margins ? "measured (coarse sweep)" : "not measured"},
+                  {"time", Format("%.1f s", r.wall_time_s)}};
+  page.notes = {"A case fails when a run diverges or breaks the problem's overshoot or saturation limit" +
+                std::string(o.margins ? ", or when a loop's margins break the margin limits" : "") +
+                "; its first reason is in cases.csv. Replay case K alone with the same command and --sample K."};
+  HtmlTable metrics{.caption = "percentiles over the cases", .header = {"scenario or loop", "metric", "p05", "p50", "p95", "max"},
+                    .rows = {}, .numeric = {false, false, true, true, true, true}};
+  for (const MetricColumn& m : Columns(r)) {
+    metrics.rows.push_back({m.scenario, m.metric, Format("%.4g", Percentile(m.values, 0.05)),
+                            Format("%.4g", Percentile(m.values, 0.5)), Format("%.4g", Percentile(m.values, 0.95)),
+                            Format("%.4g", Percentile(m.values, 1.0))});
+  }
+  page.tables.push_back(std::move(metrics));
+  HtmlTable tenths{.caption = "failure rate per tenth of each dispersed quantity (lowest tenth first)",
+                   .header = {"quantity", "1", "2", "3", "4", "5", "6", "7", "8", "9", "10", "range"},
+                   .rows = {},
+                   .numeric = {false, true, true, true, true, true, true, true, true, true, true, false}};
+  for (std::size_t q = 0; q < r.quantity_names.size(); ++q) {
+    std::vector<double> edges;
+    const std::vector<double> rates = FailureRateByTenth(r, q, edges);
+    if (rates.size() != 10 || edges.front() == edges.back()) continue;
+    std::vector<std::string> row = {r.quantity_names[q]};
+    for (const double rate : rates) row.push_back(Format("%.0f %%", 100.0 * rate));
+    row.push_back(Format("%.3g to %.3g", edges.front(), edges.back()));
+    tenths.rows.push_back(std::move(row));
+  }
+  if (!tenths.rows.empty()) page.tables.push_back(std::move(tenths));
+  return PageHtml(page);
+}
+
 }  // namespace
 
 std::string ValidateHelp() {
@@ -327,7 +377,9 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
                              (o.margins ? " --margins" : "");
   const std::string json = SummaryJson(result, gains_path.string(), problem_path.string(), o);
   std::ostream& text = vm["json"].as<bool>() ? err : out;
-  PrintReport(text, result, repeat);
+  std::ostringstream printed;
+  PrintReport(printed, result, repeat);
+  text << printed.str();
   if (out_dir) {
     OutputFile cases(*out_dir / "cases.csv", true), summary(*out_dir / "summary.json", true);
     cases.stream() << CasesCsv(result);
@@ -335,11 +387,13 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
     std::vector<std::string> written = {"cases.csv", "summary.json"};
     // The figures need more than one case; a figure that cannot be drawn is a warning, not a lost result.
     std::vector<std::unique_ptr<OutputFile>> figures;
+    std::vector<HtmlFigure> html_figures;
     if (result.cases.size() > 1) {
       auto draw = [&](const std::string& name, const PlotFigure& figure) {
         auto figure_file = std::make_unique<OutputFile>(*out_dir / name, true);
         try {
           PlotPanels(figure, *figure_file);
+          html_figures.push_back({figure.title + " (" + name + ")", DrawnText(*figure_file)});
           figures.push_back(std::move(figure_file));
           written.push_back(name);
         } catch (const std::exception& e) {
@@ -350,9 +404,15 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
       draw("failure_map.svg", FailureMapFigure(result));
       if (o.margins) draw("margin_distribution.svg", MarginDistributionFigure(result, o.margin_limits));
     }
+    OutputFile html(*out_dir / "report.html", true);
+    html.stream() << ValidateHtml(result, TypedCommand("validate", args), gains_path.string(), problem_path.string(),
+                                  vm.count("dispersions") ? vm["dispersions"].as<std::string>() : "", o, html_figures,
+                                  printed.str());
+    written.push_back("report.html");
     cases.Commit();
     summary.Commit();
     for (const auto& figure : figures) figure->Commit();
+    html.Commit();
     text << "outputs:  " << out_dir->string() << "/";
     for (std::size_t i = 0; i < written.size(); ++i) text << (i ? ", " : " ") << written[i];
     text << "\n";

@@ -63,6 +63,23 @@ TEST(ReportHtmlBrowser, AnalyzeShowsTheMarginsTableAndEveryLoopsFigures) {
   quadtune::test::ExpectReadable(quadtune::test::LoadInBrowser(report), 4);
 }
 
+TEST(ReportHtmlBrowser, ValidateShowsTheTablesAndItsThreeFigures) {
+  REQUIRE_BROWSER_AND_GNUPLOT();
+  ScratchDir dir;
+  const auto run = Cli({"validate", "--gains", (quadtune::test::SourceDir() / "configs/gains/cascade_paper_table1.yaml").string(),
+                        "--problem", "cascade_paper", "--dispersions",
+                        (quadtune::test::SourceDir() / "configs/dispersions/paper_quad.yaml").string(), "--samples", "30",
+                        "--margins", "--out", (dir / "out").string()});
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto report = dir / "out" / "report.html";
+  EXPECT_EQ(FiguresIn(report), 3);  // cost distribution, failure map, margins
+  EXPECT_NE(ReadFile(report).find("failure rate per tenth of each dispersed quantity"), std::string::npos);
+  EXPECT_NE(ReadFile(report).find(FileSha256Hex(quadtune::test::SourceDir() / "configs/dispersions/paper_quad.yaml")),
+            std::string::npos);
+  ExpectSelfContained(report);
+  quadtune::test::ExpectReadable(quadtune::test::LoadInBrowser(report), 3);
+}
+
 TEST(ReportHtmlBrowser, TuneShowsTheTablesTheStepsAndTheFrequencyResponses) {
   REQUIRE_BROWSER_AND_GNUPLOT();
   ScratchDir dir;

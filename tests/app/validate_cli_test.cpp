@@ -21,7 +21,8 @@ TEST(ValidateCli, DispersionsFromAFileWithFiguresAndMarginsAndACaseReplayedAlone
                         "--samples", "24", "--margins", "--out", (dir / "v").string()});
   ASSERT_EQ(run.code, 0) << run.err;
   EXPECT_NE(run.out.find("validate: 24 cases"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("cost_distribution.svg, failure_map.svg, margin_distribution.svg"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("cost_distribution.svg, failure_map.svg, margin_distribution.svg, report.html"), std::string::npos)
+      << run.out;
   const std::string csv = ReadFile(dir / "v" / "cases.csv");
   EXPECT_EQ(csv.rfind("sample,mass_factor,inertia_factor,thrust_coefficient_factor,motor_time_constant_s,motor_delay_s,"
                       "cog_x_m,cog_y_m,battery_sag,gyro_noise_rad_s,latency_s,step_cost",
