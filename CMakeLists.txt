@@ -65,6 +65,22 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
+# MPI (Debian's OpenMPI: libopenmpi-dev, openmpi-bin) lets `mpirun -np K quadtune validate` share the
+# cases out over K processes (docs/validation.md §5). AUTO: with MPI where it is found, without it
+# otherwise; ON: MPI is required; OFF: never. Only app/mpi_job.cpp includes mpi.h; only the app links it.
+set(QUADTUNE_MPI AUTO CACHE STRING "Build with MPI: AUTO (where found), ON (required) or OFF")
+set_property(CACHE QUADTUNE_MPI PROPERTY STRINGS AUTO ON OFF)
+set(QUADTUNE_HAVE_MPI OFF)
+if(QUADTUNE_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS C)
+elseif(NOT QUADTUNE_MPI STREQUAL "OFF")
+  find_package(MPI QUIET COMPONENTS C)
+endif()
+if(MPI_C_FOUND AND NOT QUADTUNE_MPI STREQUAL "OFF")
+  set(QUADTUNE_HAVE_MPI ON)
+endif()
+message(STATUS "quadtune: MPI ${QUADTUNE_HAVE_MPI} (QUADTUNE_MPI=${QUADTUNE_MPI})")
+
 # Where the shared reference data lives (../shared beside the checkout); tests skip when it is absent.
 set(QUADTUNE_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Path to the shared/ folder")
 

@@ -14,6 +14,7 @@
 #include "app/identify_command.hpp"
 #include "app/init_command.hpp"
 #include "app/log_command.hpp"
+#include "app/mpi_job.hpp"
 #include "io/input_error.hpp"
 #include "io/logs/flight_log.hpp"
 #include "app/simulate_command.hpp"
@@ -69,7 +70,13 @@ std::string GeneralHelp() {
 
 }  // namespace
 
-int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+int RunCli(int argc, const char* const* argv, std::ostream& out_stream, std::ostream& err_stream) {
+  // Started by mpirun: rank 0 alone prints (every rank meets the same usage and input errors, so each
+  // exits with the same code). Only validate shares its work out; the other commands run in one process.
+  const MpiJob job;
+  std::ostream silent(nullptr);
+  std::ostream& out = job.rank() == 0 ? out_stream : silent;
+  std::ostream& err = job.rank() == 0 ? err_stream : silent;
   std::vector<std::string> args;
   for (int i = 1; i < argc; ++i) args.emplace_back(argv[i]);
   if (args.empty()) {
@@ -90,6 +97,11 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   }
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   try {
+    if (!job.unusable().empty()) throw UsageError(job.unusable());
+    if (job.ranks() > 1 && command != "validate") {
+      throw UsageError("only validate runs over several MPI processes; found " + std::to_string(job.ranks()) +
+                       " (run " + command + " without mpirun, or with -np 1)");
+    }
     if (command == "simulate") return RunSimulate(rest, out, err);
     if (command == "tune") return RunTune(rest, out, err);
     if (command == "identify") return RunIdentify(rest, out, err);
@@ -97,7 +109,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (command == "compare") return RunCompare(rest, out, err);
     if (command == "log") return RunLog(rest, std::cin, out, err);
     if (command == "init") return RunInit(rest, out, err);
-    if (command == "validate") return RunValidate(rest, out, err);
+    if (command == "validate") return RunValidate(rest, out, err, job);
     if (command == "analyze") return RunAnalyze(rest, out, err);
     throw UsageError("expected a command (" + CommandNames() + "), found " + Quoted(command));
   } catch (const UsageError& e) {

@@ -1,6 +1,7 @@
 #include "app/validate_command.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -17,6 +18,7 @@
 #include "io/output_file.hpp"
 #include "io/problem_file.hpp"
 #include "optimize/validation.hpp"
+#include "optimize/validation_wire.hpp"
 
 namespace po = boost::program_options;
 
@@ -201,6 +203,53 @@ void PrintReport(std::ostream& out, const ValidationResult& r, const std::string
   }
 }
 
+
+// Rank `rank` of `ranks` flies a contiguous block of the cases: the first N mod K ranks one more than
+// the others, so rank 0 always has one when there is any, and the blocks in rank order are the cases in
+// sample order.
+ValidationOptions BlockOf(const ValidationOptions& o, int rank, int ranks) {
+  ValidationOptions block = o;
+  const int base = o.samples / ranks, extra = o.samples % ranks;
+  block.first_sample = o.first_sample + rank * base + std::min(rank, extra);
+  block.samples = base + (rank < extra ? 1 : 0);
+  return block;
+}
+
+// What a rank sends rank 0: a status byte, then its encoded cases or the message of its error.
+constexpr char kCasesFollow = 'C', kInputErrorFollows = 'I', kErrorFollows = 'E';
+
+// Each rank flies its block; rank 0 gathers the blocks in rank order and returns the whole result (the
+// others an empty one). An error on any rank is rethrown by rank 0 as the same exception type and
+// message one process would have thrown (the first in rank order); the other ranks never wait for a
+// rank that failed, since every rank takes part in the one gather whatever happened to it.
+ValidationResult ValidateOverRanks(const MpiJob& job, const Problem& problem, const ControllerParams& gains,
+                                   const ValidationOptions& o, const std::string& gains_name) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string mine;
+  try {
+    const ValidationOptions block = BlockOf(o, job.rank(), job.ranks());
+    std::vector<ValidationCase> cases;
+    if (block.samples > 0) cases = ValidateGains(problem, gains, block).cases;
+    mine = kCasesFollow + EncodeValidationCases(cases);
+  } catch (const std::invalid_argument& e) {
+    mine = kInputErrorFollows + gains_name + ": " + e.what();
+  } catch (const std::exception& e) {
+    mine = kErrorFollows + std::string(e.what());
+  }
+  const std::vector<std::string> blocks = job.GatherToFirst(mine);
+  if (job.rank() != 0) return {};
+  std::vector<ValidationCase> cases;
+  cases.reserve(static_cast<std::size_t>(o.samples));
+  for (const std::string& b : blocks) {
+    const std::string body = b.substr(1);
+    if (b.front() == kInputErrorFollows) throw InputError(body);
+    if (b.front() == kErrorFollows) throw std::runtime_error(body);
+    for (ValidationCase& c : DecodeValidationCases(body)) cases.push_back(std::move(c));
+  }
+  ValidationResult result = SummarizeValidation(std::move(cases));
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
 }  // namespace
 
 std::string ValidateHelp() {
@@ -227,7 +276,7 @@ std::string ValidateHelp() {
   return h.str();
 }
 
-int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const MpiJob& job) {
   const std::optional<po::variables_map> parsed = ParseCommandLine(args, Options(), ValidateHelp(), out);
   if (!parsed) return kExitOk;
   const po::variables_map& vm = *parsed;
@@ -262,10 +311,15 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
     if (!force) RequireEmptyOutputFolder(*out_dir);
   }
   ValidationResult result;
-  try {
-    result = ValidateGains(file.problem, gains.params, o);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(gains_path.string() + ": " + e.what());
+  if (job.ranks() > 1) {
+    result = ValidateOverRanks(job, file.problem, gains.params, o, gains_path.string());
+    if (job.rank() != 0) return kExitOk;
+  } else {
+    try {
+      result = ValidateGains(file.problem, gains.params, o);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(gains_path.string() + ": " + e.what());
+    }
   }
   const std::string repeat = "quadtune validate --gains " + gains_path.string() + " --problem " + problem_path.string() +
                              " --seed " + std::to_string(o.seed) + (o.widen != 1.0 ? " --widen " + ShortestText(o.widen) : "");

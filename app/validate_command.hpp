@@ -7,10 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "app/mpi_job.hpp"
+
 namespace quadtune::app {
 
 /// The arguments after "validate". Throws UsageError for a bad command line and InputError for a bad file.
-int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+/// Over the K ranks of `job`, rank r flies its block of the cases; rank 0 gathers them in sample order
+/// and alone prints and writes (the others return kExitOk, having printed and written nothing), with
+/// the result of one process.
+int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const MpiJob& job);
 
 /// The text of `quadtune validate --help`.
 std::string ValidateHelp();

@@ -6,6 +6,7 @@
 #include "io/gains_file.hpp"
 #include "io/problem_file.hpp"
 #include "optimize/validation.hpp"
+#include "optimize/validation_wire.hpp"
 
 namespace quadtune {
 namespace {
@@ -22,6 +23,26 @@ void BM_Validate_DefaultProblem(benchmark::State& state) {
   state.counters["failures"] = failures;
 }
 BENCHMARK(BM_Validate_DefaultProblem)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// What `mpirun … quadtune validate` sends per case (docs/validation.md §5): the bytes of the wire format and
+// the time to encode and decode them, on 1000 cases of the same problem.
+void BM_ValidationWire_RoundTrip(benchmark::State& state) {
+  const ProblemFile file = ReadProblemFile(DefaultProblemPath());
+  const GainsFile gains = ReadGainsFile(DefaultProblemPath().parent_path() / "../gains/dclipid_paper_table1.yaml", "dclipid");
+  ValidationOptions options;
+  options.samples = 1000;
+  options.threads = 2;
+  const std::vector<ValidationCase> cases = ValidateGains(file.problem, gains.params, options).cases;
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string wire = EncodeValidationCases(cases);
+    bytes = wire.size();
+    benchmark::DoNotOptimize(DecodeValidationCases(wire));
+  }
+  state.SetItemsProcessed(state.iterations() * options.samples);  // items/s: cases encoded and decoded per second
+  state.counters["bytes_per_case"] = static_cast<double>(bytes) / options.samples;
+}
+BENCHMARK(BM_ValidationWire_RoundTrip)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 }  // namespace quadtune

@@ -16,7 +16,7 @@ quadtune_warnings(quadtune_optimize)
 # post-tune check, uses the objective alone.
 find_path(NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
 find_library(NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
-add_library(quadtune_tuner STATIC tuner.cpp tuned_check.cpp validation.cpp)
+add_library(quadtune_tuner STATIC tuner.cpp tuned_check.cpp validation.cpp validation_wire.cpp)
 target_include_directories(quadtune_tuner SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})
 target_link_libraries(quadtune_tuner PUBLIC quadtune_cost PRIVATE ${NLOPT_CXX_LIBRARY})
 quadtune_warnings(quadtune_tuner)

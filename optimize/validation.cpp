@@ -52,6 +52,16 @@ void ClopperPearson95(int failures, int n, double& lower, double& upper) {
   upper = failures == n ? 1.0 : boost::math::ibeta_inv(x + 1.0, n - x, 1.0 - alpha / 2.0);
 }
 
+ValidationResult SummarizeValidation(std::vector<ValidationCase> cases) {
+  ValidationResult result;
+  result.cases = std::move(cases);
+  for (const ValidationCase& c : result.cases) result.failures += c.failed ? 1 : 0;
+  const int n = static_cast<int>(result.cases.size());
+  result.failure_probability = n > 0 ? static_cast<double>(result.failures) / n : 0.0;
+  if (n > 0) ClopperPearson95(result.failures, n, result.lower_95, result.upper_95);
+  return result;
+}
+
 ValidationResult ValidateGains(const Problem& problem, const ControllerParams& gains, const ValidationOptions& o) {
   o.Validate();
   const auto start = std::chrono::steady_clock::now();
@@ -102,10 +112,7 @@ ValidationResult ValidateGains(const Problem& problem, const ControllerParams& g
       }
     }
   }
-  for (const ValidationCase& c : result.cases) result.failures += c.failed ? 1 : 0;
-  const int n = static_cast<int>(result.cases.size());
-  result.failure_probability = static_cast<double>(result.failures) / n;
-  ClopperPearson95(result.failures, n, result.lower_95, result.upper_95);
+  result = SummarizeValidation(std::move(result.cases));
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -53,6 +53,10 @@ struct ValidationResult {
 /// The exact two-sided 95 % interval of a binomial proportion with `failures` of `n` (Clopper–Pearson).
 void ClopperPearson95(int failures, int n, double& lower, double& upper);
 
+/// The result of `cases` (in sample order, however they were flown: one call of ValidateGains or blocks
+/// flown apart and put back in order): the failures, their share and its interval; wall_time_s is 0.
+[[nodiscard]] ValidationResult SummarizeValidation(std::vector<ValidationCase> cases);
+
 /// Flies `gains` on the dispersed cases of `problem` (its scenarios, limits and spread; its margin limits
 /// are not checked per case). Throws std::invalid_argument for bad options or gains the problem's
 /// controller family cannot take.

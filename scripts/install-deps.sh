@@ -13,6 +13,8 @@ packages=(
   libgtest-dev             # tests
   libbenchmark-dev         # bench/
   gnuplot-nox              # plots (PNG/SVG)
+  libopenmpi-dev           # MPI (OpenMPI 4.1): `mpirun -np K quadtune validate` (app/mpi_job.cpp); optional, CMake's QUADTUNE_MPI
+  openmpi-bin              # mpirun, for running over MPI and for the tests that do (tests/app/validate_mpi_test.cpp)
   clang                    # the fuzz stage of .ci/run: clang 14 builds tests/fuzz as libFuzzer binaries
   libclang-rt-14-dev       # libFuzzer itself (libclang_rt.fuzzer*.a) and the ASan/UBSan runtimes for clang 14
   nlohmann-json3-dev       # tests only: a real JSON parser checks every JSON document quadtune writes

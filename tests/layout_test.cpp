@@ -108,6 +108,24 @@ TEST(Layout, FlightLogReadersStandAlone) {
   }
 }
 
+// MPI stays in one translation unit (app/mpi_job.cpp; its header is MPI-free), so that everything else builds
+// and runs the same with or without it (docs/validation.md §5).
+TEST(Layout, OnlyTheMpiJobIncludesMpi) {
+  for (const std::string folder :
+       {"core", "analysis", "cost", "optimize", "io", "firmware", "study", "report", "app", "bench"}) {
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(test::SourceDir() / folder)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".hpp" && ext != ".cpp" && ext != ".h" && ext != ".c") continue;
+      if (entry.path() == test::SourceDir() / "app" / "mpi_job.cpp") continue;
+      std::ifstream in(entry.path());
+      std::string line;
+      while (std::getline(in, line)) {
+        EXPECT_EQ(line.find("#include <mpi"), std::string::npos) << entry.path() << ": " << line;
+      }
+    }
+  }
+}
+
 // Each folder's README.md names every unit in it (its table of "file | one job"), so a newcomer finds each
 // file's job without opening it.
 TEST(Layout, EachFoldersReadmeNamesEveryUnitInIt) {
