@@ -11,10 +11,10 @@
 #          scripts/slurm_campaign.sh campaign.txt
 #
 # Task i runs line i (0-based) over the task's --ntasks ranks (srun; validate shares its cases out,
-# docs/validation.md §5; other commands need --ntasks=1). Resume: a line whose DIR/summary.json exists is
-# done (outputs are renamed into place only when complete) and is skipped; a tune with DIR/checkpoint.csv
-# but no summary continues with --resume (bit-identical to an uninterrupted run); anything else starts
-# afresh with --force (a validate killed midway wrote nothing but possibly the folder).
+# docs/validation.md §5; other commands need --ntasks=1). Resume: a line whose DIR/summary.json exists (for
+# tune: one not marked interrupted) is done and is skipped (outputs are renamed into place only when
+# complete); a tune with DIR/checkpoint.csv continues with --resume (bit-identical to an uninterrupted
+# run); anything else starts afresh with --force (a validate killed midway wrote no file).
 #SBATCH --job-name=quadtune-campaign
 #SBATCH --output=quadtune-%A_%a.log
 #SBATCH --signal=TERM@120
@@ -33,7 +33,8 @@ for ((i = 0; i + 1 < ${#args[@]}; ++i)); do
 done
 [ -n "$out" ] || { echo "slurm_campaign: line $task has no --out DIR: $line" >&2; exit 2; }
 
-if [ -f "$out/summary.json" ]; then
+# Done: a summary, and for tune not one marked interrupted (SIGTERM at the time limit writes the best so far).
+if [ -f "$out/summary.json" ] && { [ "${args[0]}" != "tune" ] || grep -q '"interrupted":false' "$out/summary.json"; }; then
   echo "slurm_campaign: task $task done before ($out/summary.json): skipped" >&2
   exit 0
 fi
