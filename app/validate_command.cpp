@@ -1,6 +1,7 @@
 #include "app/validate_command.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -21,6 +22,7 @@
 #include "report/html_pages.hpp"
 #include "report/plot.hpp"
 #include "report/validation_plots.hpp"
+#include "optimize/validation_wire.hpp"
 
 namespace po = boost::program_options;
 
@@ -282,6 +284,58 @@ std::string ValidateHtml(const ValidationResult& r, const std::string& command_l
   return PageHtml(page);
 }
 
+
+// Rank `rank` of `ranks` flies a contiguous block of the cases: the first N mod K ranks one more than
+// the others, so rank 0 always has one when there is any, and the blocks in rank order are the cases in
+// sample order.
+ValidationOptions BlockOf(const ValidationOptions& o, int rank, int ranks) {
+  ValidationOptions block = o;
+  const int base = o.samples / ranks, extra = o.samples % ranks;
+  block.first_sample = o.first_sample + rank * base + std::min(rank, extra);
+  block.samples = base + (rank < extra ? 1 : 0);
+  return block;
+}
+
+// What a rank sends rank 0: a status byte, then its encoded cases or the message of its error.
+constexpr char kCasesFollow = 'C', kInputErrorFollows = 'I', kErrorFollows = 'E';
+
+// Each rank flies its block; rank 0 gathers the blocks in rank order and returns the whole result (the
+// others an empty one). An error on any rank is rethrown by rank 0 as the same exception type and
+// message one process would have thrown (the first in rank order); the other ranks never wait for a
+// rank that failed, since every rank takes part in the one gather whatever happened to it.
+ValidationResult ValidateOverRanks(const MpiJob& job, const Problem& problem, const ControllerParams& gains,
+                                   const ValidationOptions& o, const std::string& gains_name) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string mine;
+  std::vector<std::string> quantity_names;  // rank 0's: it always flies a block
+  try {
+    const ValidationOptions block = BlockOf(o, job.rank(), job.ranks());
+    std::vector<ValidationCase> cases;
+    if (block.samples > 0) {
+      ValidationResult flown = ValidateGains(problem, gains, block);
+      quantity_names = std::move(flown.quantity_names);
+      cases = std::move(flown.cases);
+    }
+    mine = kCasesFollow + EncodeValidationCases(cases);
+  } catch (const std::invalid_argument& e) {
+    mine = kInputErrorFollows + gains_name + ": " + e.what();
+  } catch (const std::exception& e) {
+    mine = kErrorFollows + std::string(e.what());
+  }
+  const std::vector<std::string> blocks = job.GatherToFirst(mine);
+  if (job.rank() != 0) return {};
+  std::vector<ValidationCase> cases;
+  cases.reserve(static_cast<std::size_t>(o.samples));
+  for (const std::string& b : blocks) {
+    const std::string body = b.substr(1);
+    if (b.front() == kInputErrorFollows) throw InputError(body);
+    if (b.front() == kErrorFollows) throw std::runtime_error(body);
+    for (ValidationCase& c : DecodeValidationCases(body)) cases.push_back(std::move(c));
+  }
+  ValidationResult result = SummarizeValidation(std::move(quantity_names), std::move(cases));
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
 }  // namespace
 
 std::string ValidateHelp() {
@@ -307,6 +361,9 @@ std::string ValidateHelp() {
        "means up to 0.37 %), percentiles of each run's cost, overshoot and saturation, the failure rate per\n"
        "tenth of each dispersed quantity, and the worst cases. Case K is drawn from its own random stream\n"
        "(seed, K): the same case for any N and thread count, so --sample K replays it alone.\n\n"
+       "Over MPI (a build with MPI): mpirun -np P quadtune validate ... shares the cases out over P processes\n"
+       "in contiguous blocks; rank 0 gathers them and alone prints and writes, the same bytes as one process\n"
+       "(as root add --allow-run-as-root; docs/validation.md section 5).\n\n"
        "Exit codes: 0 ok (also when cases fail: the probability is the result); 1 bad input; 2 usage.\n\n"
        "Examples:\n"
        "  quadtune validate --gains out/tune/gains.yaml --problem dclipid_paper --samples 1000\n"
@@ -315,7 +372,7 @@ std::string ValidateHelp() {
   return h.str();
 }
 
-int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const MpiJob& job) {
   const std::optional<po::variables_map> parsed = ParseCommandLine(args, Options(), ValidateHelp(), out);
   if (!parsed) return kExitOk;
   const po::variables_map& vm = *parsed;
@@ -366,10 +423,15 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
     if (!force) RequireEmptyOutputFolder(*out_dir);
   }
   ValidationResult result;
-  try {
-    result = ValidateGains(file.problem, gains.params, o);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(gains_path.string() + ": " + e.what());
+  if (job.ranks() > 1) {
+    result = ValidateOverRanks(job, file.problem, gains.params, o, gains_path.string());
+    if (job.rank() != 0) return kExitOk;
+  } else {
+    try {
+      result = ValidateGains(file.problem, gains.params, o);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(gains_path.string() + ": " + e.what());
+    }
   }
   const std::string repeat = "quadtune validate --gains " + gains_path.string() + " --problem " + problem_path.string() +
                              (vm.count("dispersions") ? " --dispersions " + vm["dispersions"].as<std::string>() : "") +

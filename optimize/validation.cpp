@@ -66,6 +66,17 @@ void ClopperPearson95(int failures, int n, double& lower, double& upper) {
   upper = failures == n ? 1.0 : boost::math::ibeta_inv(x + 1.0, n - x, 1.0 - alpha / 2.0);
 }
 
+ValidationResult SummarizeValidation(std::vector<std::string> quantity_names, std::vector<ValidationCase> cases) {
+  ValidationResult result;
+  result.quantity_names = std::move(quantity_names);
+  result.cases = std::move(cases);
+  for (const ValidationCase& c : result.cases) result.failures += c.failed ? 1 : 0;
+  const int n = static_cast<int>(result.cases.size());
+  result.failure_probability = n > 0 ? static_cast<double>(result.failures) / n : 0.0;
+  if (n > 0) ClopperPearson95(result.failures, n, result.lower_95, result.upper_95);
+  return result;
+}
+
 namespace {
 
 // The problem flown for validation: the gains as they are (nothing searched, tied or bounded), no
@@ -188,10 +199,7 @@ ValidationResult ValidateGains(const Problem& problem, const ControllerParams& g
       }
     }
   }
-  for (const ValidationCase& c : result.cases) result.failures += c.failed ? 1 : 0;
-  const int n = static_cast<int>(result.cases.size());
-  result.failure_probability = static_cast<double>(result.failures) / n;
-  ClopperPearson95(result.failures, n, result.lower_95, result.upper_95);
+  result = SummarizeValidation(std::move(result.quantity_names), std::move(result.cases));
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

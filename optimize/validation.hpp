@@ -72,6 +72,12 @@ std::vector<double> FailureRateByTenth(const ValidationResult& result, std::size
 /// The exact two-sided 95 % interval of a binomial proportion with `failures` of `n` (Clopper–Pearson).
 void ClopperPearson95(int failures, int n, double& lower, double& upper);
 
+/// The result of `cases` (in sample order, however they were flown: one call of ValidateGains or blocks
+/// flown apart and put back in order) with their quantities' names: the failures, their share and its
+/// interval; wall_time_s is 0.
+[[nodiscard]] ValidationResult SummarizeValidation(std::vector<std::string> quantity_names,
+                                                   std::vector<ValidationCase> cases);
+
 /// Flies `gains` on the dispersed cases of `problem` (its scenarios and limits; its dispersions from the
 /// options or its spread). Throws std::invalid_argument for bad options or gains the problem's controller
 /// family cannot take.
