@@ -7,9 +7,9 @@
 // (OMPI_ALLOW_RUN_AS_ROOT and OMPI_ALLOW_RUN_AS_ROOT_CONFIRM; CI runs as root in a container);
 // --oversubscribe lets 2 ranks start where the launcher counts fewer slots; -q keeps mpirun's own
 // "a process returned a non-zero exit code" banner out of the error output. In a sanitizer build,
-// OpenMPI's own allocations in MPI_Init are still held at exit (it frees them in no order LeakSanitizer
-// accepts), so the ranks run with detect_leaks=0; every other sanitizer check stays on, and the same code
-// runs with leak checks in the in-process tests, which never start MPI.
+// LeakSanitizer would report OpenMPI's own allocations from MPI_Init still held at exit, so the ranks run
+// with detect_leaks=0; every other sanitizer check stays on, and the same code runs with leak checks in
+// the in-process tests, which never start MPI.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
