@@ -182,6 +182,30 @@ TEST(ValidateMpi, OneAndTwoProcessesGiveTheFilesAndTextOfOne) {
   EXPECT_EQ(WithoutWallTime(two_json.err), WithoutWallTime(one_json.err));
 }
 
+TEST(ValidateMpi, DispersionsAndMarginsPerCaseCrossTheWireToTheBit) {
+  QUADTUNE_REQUIRE_MPIRUN();
+  ScratchDir dir;
+  const std::vector<std::string> args = {
+      "validate", "--gains", (quadtune::test::SourceDir() / "configs/gains/cascade_paper_table1.yaml").string(),
+      "--problem", "cascade_paper", "--dispersions",
+      (quadtune::test::SourceDir() / "configs/dispersions/paper_quad.yaml").string(), "--samples", "9", "--margins",
+      "--threads", "1", "--json", "--out"};
+  std::vector<std::string> plain = args, ranks = args;
+  plain.push_back((dir / "plain").string());
+  ranks.push_back((dir / "ranks").string());
+  const auto one = Cli(plain);
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.out.find("\"loop\":\"rate_roll\""), std::string::npos);
+  const Finished two = Mpirun(2, ranks, dir / "two");
+  ASSERT_EQ(two.code, 0) << two.err;
+  // Every drawn quantity and every margin of every case, to the last digit of the CSV.
+  const std::string cases = ReadFile(dir / "plain" / "cases.csv");
+  EXPECT_NE(cases.find("cog_x_m"), std::string::npos);
+  EXPECT_NE(cases.find("rate_yaw_phase_margin_deg"), std::string::npos);
+  EXPECT_EQ(ReadFile(dir / "ranks" / "cases.csv"), cases);
+  EXPECT_EQ(WithoutWallTime(two.out), WithoutWallTime(one.out));
+}
+
 TEST(ValidateMpi, MoreRanksThanCasesAndACaseAloneAreTheOneProcessResult) {
   QUADTUNE_REQUIRE_MPIRUN();
   ScratchDir dir;
