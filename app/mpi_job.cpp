@@ -38,8 +38,6 @@ int LauncherSize() {
 
 #if QUADTUNE_HAVE_MPI
 
-bool MpiJob::built_with_mpi() { return true; }
-
 MpiJob::MpiJob() {
   if (LauncherSize() == 0) return;
   int already = 0;
@@ -102,23 +100,7 @@ std::vector<std::string> MpiJob::GatherToFirst(const std::string& mine) const {
   return Split(buffer, sizes, displacements);
 }
 
-std::vector<std::string> MpiJob::AllGather(const std::string& mine) const {
-  if (!initialised_) return {mine};
-  std::vector<int> displacements;
-  const std::vector<int> sizes = Sizes(mine, ranks_, displacements);
-  std::string buffer(static_cast<std::size_t>(displacements.back()) + static_cast<std::size_t>(sizes.back()), '\0');
-  MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), MPI_BYTE, buffer.data(), sizes.data(),
-                 displacements.data(), MPI_BYTE, MPI_COMM_WORLD);
-  return Split(buffer, sizes, displacements);
-}
-
-void MpiJob::Barrier() const {
-  if (initialised_) MPI_Barrier(MPI_COMM_WORLD);
-}
-
 #else  // built without MPI: always one process
-
-bool MpiJob::built_with_mpi() { return false; }
 
 MpiJob::MpiJob() {
   if (LauncherSize() > 1 || LauncherRank() > 0) {
@@ -133,8 +115,6 @@ MpiJob::MpiJob() {
 MpiJob::~MpiJob() = default;
 
 std::vector<std::string> MpiJob::GatherToFirst(const std::string& mine) const { return {mine}; }
-std::vector<std::string> MpiJob::AllGather(const std::string& mine) const { return {mine}; }
-void MpiJob::Barrier() const {}
 
 #endif
 

@@ -1,5 +1,5 @@
 // The processes of one `mpirun -np K quadtune …` job, as far as the commands need them: which one this
-// is, how many there are, byte strings gathered in rank order, a barrier. MPI-free: app/mpi_job.cpp is
+// is, how many there are, byte strings gathered in rank order. MPI-free: app/mpi_job.cpp is
 // the only translation unit that includes mpi.h, and it has a one-process form when quadtune is built
 // without MPI (QUADTUNE_MPI=OFF, or no MPI found). MPI is initialised only when the process was started
 // by an MPI launcher (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE in the environment), so a plain
@@ -22,17 +22,12 @@ class MpiJob {
 
   [[nodiscard]] int rank() const { return rank_; }
   [[nodiscard]] int ranks() const { return ranks_; }
-  /// Whether this build can join an MPI job (found MPI at configure time).
-  [[nodiscard]] static bool built_with_mpi();
   /// Empty, or why this process cannot take part (what to print, once, by rank 0).
   [[nodiscard]] const std::string& unusable() const { return unusable_; }
 
   /// Every rank passes its bytes; rank 0 gets all of them in rank order, the others an empty vector.
   /// Collective: every rank must call it. Throws std::runtime_error if the total exceeds 2 GiB.
   [[nodiscard]] std::vector<std::string> GatherToFirst(const std::string& mine) const;
-  /// Every rank passes its bytes and gets everyone's, in rank order. Collective.
-  [[nodiscard]] std::vector<std::string> AllGather(const std::string& mine) const;
-  void Barrier() const;
 
  private:
   int rank_ = 0;
