@@ -46,6 +46,14 @@ void Problem::Validate() const {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("scenarios." + term.scenario.name + "." + e.what());
     }
+    // The controller sees the state a whole number of physics steps ago: a latency between steps would be
+    // rounded without a word (0.4 ms at 1 kHz to none).
+    const double latency_steps = term.scenario.environment.sensors.latency_s * simulation.physics_rate_hz;
+    if (std::abs(latency_steps - std::round(latency_steps)) > 1e-6) {
+      throw std::invalid_argument("scenarios." + term.scenario.name + ".sensors.latency_s: expected a whole number of " +
+                                  Format("physics steps (%g ms at %g Hz), found %g ms", 1e3 / simulation.physics_rate_hz,
+                                         simulation.physics_rate_hz, 1e3 * term.scenario.environment.sensors.latency_s));
+    }
     if (!(term.weight >= 0.0 && term.weight <= kMaxScenarioWeight)) {
       throw std::invalid_argument("scenarios." + term.scenario.name + ".weight: expected a weight from 0 to " +
                                   Format("%g", kMaxScenarioWeight) +

@@ -147,6 +147,13 @@ void Dispersions::Validate(const Airframe& nominal) const {
     if (lo < lowest || hi > highest) {
       throw std::invalid_argument(name + ": expected a range inside " + physical + ", found " + Format("[%g, %g]", lo, hi));
     }
+    // Far wider than its range, a truncated normal is a uniform, and its inverse CDF loses every digit
+    // (Φ(lo/σ) and Φ(hi/σ) round to the same 0.5): every draw would be the mean.
+    if (q.distribution == DispersedQuantity::Distribution::kNormal && q.sigma > hi - lo) {
+      throw std::invalid_argument(name + ".sigma: expected a value up to the width of its range " +
+                                  Format("[%g, %g]", lo, hi) + " (wider is nearly uniform: use distribution: uniform), found " +
+                                  Format("%g", q.sigma));
+    }
     if (q.distribution == DispersedQuantity::Distribution::kNormal && !std::isnan(q.mean) && !(q.mean >= lo && q.mean <= hi)) {
       throw std::invalid_argument(name + ".mean: expected a value inside " + Format("[%g, %g]", lo, hi) + ", found " +
                                   Format("%g", q.mean));

@@ -513,6 +513,9 @@ TEST(ProblemFileSensors, BadSensorsAreOneLineAtTheirKey) {
   ScratchDir dir;
   ExpectAt(Error(dir, DefaultText() + "sensors: {gyro_noise_rad_s: -1}\n"), "sensors:", "sensors.gyro_noise_rad_s");
   ExpectAt(Error(dir, DefaultText() + "sensors: {gyro_lpf: 1}\n"), "sensors:", "sensors.gyro_lpf");
+  // 0.4 ms at 1 kHz physics would be rounded to no latency at all.
+  ExpectContains(Error(dir, DefaultText() + "sensors: {latency_s: 0.0004}\n"),
+                 "sensors.latency_s: expected a whole number of physics steps (1 ms at 1000 Hz), found 0.4 ms");
   // A cut-off above the Nyquist frequency of the 1 kHz physics, on the scenario that has it.
   const Failure nyquist = Error(dir, Replace(DefaultText(), "  - {name: step, weight: 1.0}",
                                              "  - {name: step, weight: 1.0, sensors: {gyro_cutoff_hz: 600}}"));

@@ -168,6 +168,11 @@ TEST(Dispersions, BadDispersionsAreRefusedNamingTheQuantity) {
   Dispersions no_sigma;
   no_sigma.quantities = {Normal(DispersedKind::kLatency, 0.0, 0.0)};
   EXPECT_EQ(message(no_sigma), "validation.latency_s.sigma: expected a value > 0");
+  // σ = 1e308 cut to [0.05, 20] would make every draw the mean (Φ(±1e-308) both round to 0.5).
+  Dispersions huge_sigma;
+  huge_sigma.quantities = {Normal(DispersedKind::kMassFactor, 1.0, 1e308)};
+  EXPECT_EQ(message(huge_sigma), "validation.mass_factor.sigma: expected a value up to the width of its range [0.05, 20] "
+                                 "(wider is nearly uniform: use distribution: uniform), found 1e+308");
   Dispersions inconsistent;
   inconsistent.quantities = {Uniform(DispersedKind::kMassFactor, 0.9, 1.1), Uniform(DispersedKind::kInertiaFactor, 0.9, 1.1),
                              Uniform(DispersedKind::kWindFactor, 0.5, 1.5)};
