@@ -56,9 +56,6 @@ if(QUADTUNE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
-  # clang wants target_clones on a function's first declaration (core/*_lanes.cpp put it on the
-  # definition, which GCC accepts); the fuzzers need no AVX2 clone, so the attribute becomes a no-op.
-  add_compile_options("-Dtarget_clones(...)=unused")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

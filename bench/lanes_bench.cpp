@@ -4,13 +4,19 @@
 //   BM_PlantStepLanes(_ideal)            PlantLanes under BM_PlantStep's varied commands, each lane at its own phase
 //   BM_ClosedLoopStepLanes_<family>      CascadeLanes::Update + PlantLanes::Step, BM_ClosedLoopStep_<family>'s flight
 //                                        (cascade, dclipid)
-//   BM_StepScenario10sLanes_cascade      RunScenariosInLanes of four 10 s step runs (what the objective does)
+//   BM_StepScenario10sLanes_cascade      RunScenariosInLanes of eight 10 s step runs (what the objective does)
+// The plain names run the lane kernel the CPU would pick (AVX-512 where it has it); .../baseline, .../avx2
+// and .../avx512 run that kernel (core/lane_isa.hpp), skipped where the CPU lacks it.
 #include <cmath>
+#include <string>
+#include <utility>
+#include <stdexcept>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "core/cascade_lanes.hpp"
+#include "core/lane_isa.hpp"
 #include "core/plant_lanes.hpp"
 #include "cost/run_lanes.hpp"
 #include "cost/scenario.hpp"
@@ -21,6 +27,20 @@ namespace {
 
 constexpr double kStep_s = 1e-3;
 constexpr long kEpisodeSteps = 10000;  // 10 s at 1 kHz, then every lane restarts from hover
+
+// Runs `bench` on lane kernel `isa`, then goes back to the best one.
+template <class Bench>
+void OnLaneIsa(benchmark::State& state, LaneIsa isa, Bench bench) {
+  const LaneIsa before = ActiveLaneIsa();
+  try {
+    SetLaneIsa(isa);
+  } catch (const std::invalid_argument& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  bench(state);
+  SetLaneIsa(before);
+}
 
 void PlantStepLanes(benchmark::State& state, const Airframe& airframe) {
   PlantLanes lanes(airframe, kStep_s);
@@ -89,13 +109,14 @@ void ClosedLoopStepLanes(benchmark::State& state, const Params& params) {
 void BM_ClosedLoopStepLanes_cascade(benchmark::State& s) { ClosedLoopStepLanes(s, CascadeParams{}); }
 void BM_ClosedLoopStepLanes_dclipid(benchmark::State& s) { ClosedLoopStepLanes(s, DclipidParams{}); }
 
-// Four whole 10 s, 1 kHz step runs through RunScenariosInLanes (setpoints, divergence checks, the
-// scenario meters): time per batch; items = its 4 × 10 000 vehicle-steps.
+// kLanes whole 10 s, 1 kHz step runs through RunScenariosInLanes (setpoints, divergence checks, the
+// scenario meters): time per batch; items = its kLanes × 10 000 vehicle-steps.
 void BM_StepScenario10sLanes_cascade(benchmark::State& state) {
   const Airframe airframe = test::PaperAirframe();
   const Scenario scenario = PaperStepScenario();
   const LaneRun run{&airframe, &airframe, &scenario};
-  const LaneRun runs[kLanes] = {run, run, run, run};
+  LaneRun runs[kLanes];
+  for (LaneRun& r : runs) r = run;
   long steps = 0;
   for (auto _ : state) {
     const std::vector<ScenarioFigures> figures = RunScenariosInLanes(runs, CascadeParams{}, SimulationOptions{});
@@ -113,6 +134,20 @@ BENCHMARK(BM_PlantStepLanes_ideal);
 BENCHMARK(BM_ClosedLoopStepLanes_cascade);
 BENCHMARK(BM_ClosedLoopStepLanes_dclipid);
 BENCHMARK(BM_StepScenario10sLanes_cascade)->Unit(benchmark::kMillisecond);
+// The same benchmarks on each lane kernel, named <benchmark>/<kernel>.
+const bool kPerKernelRegistered = [] {
+  using Bench = void (*)(benchmark::State&);
+  const std::pair<const char*, Bench> benches[] = {{"BM_PlantStepLanes", BM_PlantStepLanes},
+                                                   {"BM_ClosedLoopStepLanes_cascade", BM_ClosedLoopStepLanes_cascade},
+                                                   {"BM_ClosedLoopStepLanes_dclipid", BM_ClosedLoopStepLanes_dclipid}};
+  for (const auto& [name, bench] : benches) {
+    for (const LaneIsa isa : {LaneIsa::kBaseline, LaneIsa::kAvx2, LaneIsa::kAvx512}) {
+      const std::string full = std::string(name) + "/" + std::string(LaneIsaName(isa));
+      benchmark::RegisterBenchmark(full.c_str(), [isa, b = bench](benchmark::State& state) { OnLaneIsa(state, isa, b); });
+    }
+  }
+  return true;
+}();
 
 }  // namespace
 }  // namespace quadtune

@@ -2,7 +2,7 @@
 // 19 s sine, nominal + 1 perturbed airframe), split by scenario, and the price of measuring next to
 // simulating (the one-pass ScenarioMeter per sample). BM_ObjectiveEvaluation_cascade_robust: a paper-form
 // cascade on the lagged airframe over nominal + 5 spread airframes × (10 s step, 20 s wind hover) = 12
-// runs, with the runs flown one by one (lanes:0) or four at a time as SIMD lanes (lanes:1), 1 thread.
+// runs, with the runs flown one by one (lanes:0) or eight at a time as SIMD lanes (lanes:1), 1 thread.
 #include <benchmark/benchmark.h>
 
 #include "cost/objective.hpp"

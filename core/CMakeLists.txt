@@ -1,6 +1,6 @@
 # core/: plant, motors, mixer, controllers, simulator. Depends on Eigen only; reads no files, prints nothing.
 add_library(quadtune_core STATIC
-  airframe.cpp mixer.cpp plant.cpp plant_lanes.cpp control_common.cpp pid.cpp velocity_loop.cpp
+  airframe.cpp mixer.cpp plant.cpp lane_isa.cpp plant_lanes.cpp control_common.cpp pid.cpp velocity_loop.cpp
   cascade_controller.cpp cascade_paper_form.cpp cascade_px4_form.cpp cascade_ardupilot_form.cpp cascade_lanes.cpp
   hsic.cpp dclipid_controller.cpp pid_controller.cpp simulator.cpp wind.cpp
   environment.cpp px4_form_controller.cpp ardupilot_form_controller.cpp controller_family.cpp)

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/elementary_functions.hpp"
+#include "core/lane_isa.hpp"
 
 namespace quadtune {
 namespace {
@@ -14,13 +15,13 @@ namespace {
 
 // ZYX Euler angles of each lane, as EulerFromQuaternion (core/control_common).
 struct EulerLanes {
-  alignas(32) double roll[kLanes], pitch[kLanes], yaw[kLanes];
-  alignas(32) double sin_roll[kLanes], cos_roll[kLanes], sin_pitch[kLanes], cos_pitch[kLanes];
-  alignas(32) double sin_yaw[kLanes], cos_yaw[kLanes];
+  alignas(64) double roll[kLanes], pitch[kLanes], yaw[kLanes];
+  alignas(64) double sin_roll[kLanes], cos_roll[kLanes], sin_pitch[kLanes], cos_pitch[kLanes];
+  alignas(64) double sin_yaw[kLanes], cos_yaw[kLanes];
 };
 
 [[gnu::always_inline]] inline void EulerFromQuaternionLanes(const double (&q)[4][kLanes], EulerLanes& e) {
-  alignas(32) double r11[kLanes], r21[kLanes], r32[kLanes], r33[kLanes];
+  alignas(64) double r11[kLanes], r21[kLanes], r32[kLanes], r33[kLanes];
   for (int v = 0; v < kLanes; ++v) {
     const EulerRotationElements r = EulerElementsFromQuaternion(q[0][v], q[1][v], q[2][v], q[3][v]);
     r11[v] = r.r11, r21[v] = r.r21, r32[v] = r.r32, r33[v] = r.r33;
@@ -70,7 +71,7 @@ void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[l
     for (int v = 0; v < kLanes; ++v) output[v] = k * error[v];
     return;
   }
-  alignas(32) double x[kLanes];
+  alignas(64) double x[kLanes];
   for (int v = 0; v < kLanes; ++v) x[v] = k * error[v] / v_max;
   for (int v = 0; v < kLanes; ++v) x[v] = Tanh(x[v]);
   for (int v = 0; v < kLanes; ++v) output[v] = v_max * x[v];
@@ -78,7 +79,7 @@ void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[l
 
 // Hsic::Update for every lane: the one HsicStep (core/hsic.hpp) per lane, which selects instead of branching.
 [[gnu::always_inline]] inline void CascadeLanes::HsicLanes::Update(const double (&error)[kLanes], double (&output)[kLanes]) {
-  alignas(32) int state[kLanes];
+  alignas(64) int state[kLanes];
   const HsicParams p = params;  // a local copy: the stores to the lane memory cannot alias it
   const double step_s = dt_s;
   for (int v = 0; v < kLanes; ++v) {
@@ -170,16 +171,16 @@ void CascadeLanes::ParkLane(int lane) {
   EulerLanes e;
   EulerFromQuaternionLanes(s.attitude_WB, e);
   if (position_due) {
-    alignas(32) double velocity_sp[3][kLanes], u[3][kLanes];
+    alignas(64) double velocity_sp[3][kLanes], u[3][kLanes];
     for (int a = 0; a < 3; ++a) {
-      alignas(32) double error[kLanes];
+      alignas(64) double error[kLanes];
       for (int v = 0; v < kLanes; ++v) error[v] = sp[v].position_W_m[a] - s.position_W_m[a][v];
       position_law_.Apply(a, error, velocity_sp[a]);
     }
     for (int a = 0; a < 3; ++a) velocity_pid_[a].Update(velocity_sp[a], s.velocity_W_m_s[a], velocity_first_, u[a]);
     velocity_first_ = false;
     const double tilt_limit = tilt_limit_rad_;
-    alignas(32) double forward[kLanes], lateral[kLanes], vertical[kLanes], horizontal[kLanes];
+    alignas(64) double forward[kLanes], lateral[kLanes], vertical[kLanes], horizontal[kLanes];
     for (int v = 0; v < kLanes; ++v) {
       const double g = gravity_m_s2_[v];
       thrust_N_[v] = AltitudePriorityThrustN(mass_kg_[v], g, u[2][v], e.cos_roll[v], e.cos_pitch[v], max_thrust_N_[v]);
@@ -195,7 +196,7 @@ void CascadeLanes::ParkLane(int lane) {
       roll_sp_rad_[v] = std::clamp(roll_sp_rad_[v], -tilt_limit, tilt_limit);
     }
   }
-  alignas(32) double error[3][kLanes], euler_rate[3][kLanes];
+  alignas(64) double error[3][kLanes], euler_rate[3][kLanes];
   for (int v = 0; v < kLanes; ++v) {
     error[0][v] = roll_sp_rad_[v] - e.roll[v];
     error[1][v] = pitch_sp_rad_[v] - e.pitch[v];
@@ -216,10 +217,10 @@ void CascadeLanes::ParkLane(int lane) {
 // Corrected Eq. 20 (TorqueFromAngularAcceleration with the last command's gyroscopic term) and
 // Mixer::Allocate: the exact inverse where it fits the speed limits, Mixer::Allocate itself where not.
 [[gnu::always_inline]] inline void CascadeLanes::Actuate(const LaneStates& s, double (&command)[4][kLanes]) {
-  alignas(32) double u[3][kLanes];
+  alignas(64) double u[3][kLanes];
   for (int a = 0; a < 3; ++a) {
     if (hsic_[a]) {
-      alignas(32) double error[kLanes];
+      alignas(64) double error[kLanes];
       for (int v = 0; v < kLanes; ++v) error[v] = rate_sp_B_rad_s_[a][v] - s.rate_B_rad_s[a][v];
       hsic_[a]->Update(error, u[a]);
     } else {
@@ -227,8 +228,8 @@ void CascadeLanes::ParkLane(int lane) {
     }
   }
   rate_first_ = false;
-  alignas(32) double torque[3][kLanes], squared[4][kLanes];
-  alignas(32) bool fits[kLanes];
+  alignas(64) double torque[3][kLanes], squared[4][kLanes];
+  alignas(64) bool fits[kLanes];
   for (int v = 0; v < kLanes; ++v) {
     double net_speed = 0.0;
     for (int r = 0; r < 4; ++r) net_speed += spin_[r][v] * last_command_rad_s_[r][v];
@@ -260,13 +261,37 @@ void CascadeLanes::ParkLane(int lane) {
   }
 }
 
-// Compiled for AVX2 and for the baseline (GCC picks one by the CPU at load time); AVX2 without FMA.
-__attribute__((target_clones("avx2", "default"))) void CascadeLanes::Update(const LaneStates& measured, const Setpoint (&setpoints)[kLanes],
-                          double (&command_rad_s)[4][kLanes]) {
+[[gnu::always_inline]] inline void CascadeLanes::UpdateBody(const LaneStates& measured,
+                                                            const Setpoint (&setpoints)[kLanes],
+                                                            double (&command_rad_s)[4][kLanes]) {
   if (schedule_.AttitudeDue(tick_)) Attitude(measured, setpoints, schedule_.PositionDue(tick_));
   Actuate(measured, command_rad_s);
   ++tick_;
 }
 
+// The same body compiled for each instruction set (core/lane_isa.hpp), none with fused multiply-adds.
+__attribute__((target("avx512f"))) void CascadeLanes::UpdateAvx512(const LaneStates& measured,
+                                                                  const Setpoint (&setpoints)[kLanes],
+                                                                  double (&command_rad_s)[4][kLanes]) {
+  UpdateBody(measured, setpoints, command_rad_s);
+}
+__attribute__((target("avx2"))) void CascadeLanes::UpdateAvx2(const LaneStates& measured,
+                                                             const Setpoint (&setpoints)[kLanes],
+                                                             double (&command_rad_s)[4][kLanes]) {
+  UpdateBody(measured, setpoints, command_rad_s);
+}
+void CascadeLanes::UpdateBaseline(const LaneStates& measured, const Setpoint (&setpoints)[kLanes],
+                                  double (&command_rad_s)[4][kLanes]) {
+  UpdateBody(measured, setpoints, command_rad_s);
+}
+
+void CascadeLanes::Update(const LaneStates& measured, const Setpoint (&setpoints)[kLanes],
+                          double (&command_rad_s)[4][kLanes]) {
+  switch (ActiveLaneIsa()) {
+    case LaneIsa::kAvx512: UpdateAvx512(measured, setpoints, command_rad_s); return;
+    case LaneIsa::kAvx2: UpdateAvx2(measured, setpoints, command_rad_s); return;
+    case LaneIsa::kBaseline: UpdateBaseline(measured, setpoints, command_rad_s); return;
+  }
+}
 
 }  // namespace quadtune

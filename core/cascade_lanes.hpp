@@ -59,7 +59,7 @@ class CascadeLanes {
     PidGains gains;
     PidLimits limits;
     double dt_s = 0.0, inverse_dt = 0.0, alpha = 0.0;
-    alignas(32) double integral[kLanes] = {}, derivative[kLanes] = {}, previous_measurement[kLanes] = {};
+    alignas(64) double integral[kLanes] = {}, derivative[kLanes] = {}, previous_measurement[kLanes] = {};
     void Configure(const Pid& pid);
     /// Pid::Update of every lane (`first`: the first call since Reset) plus the zero loop injection.
     void Update(const double (&setpoint)[kLanes], const double (&measurement)[kLanes], bool first,
@@ -70,7 +70,7 @@ class CascadeLanes {
   struct HsicLanes {
     HsicParams params;
     double dt_s = 0.0;
-    alignas(32) double u[kLanes] = {}, e1[kLanes] = {}, e2[kLanes] = {}, de1[kLanes] = {}, extremum[kLanes] = {};
+    alignas(64) double u[kLanes] = {}, e1[kLanes] = {}, e2[kLanes] = {}, de1[kLanes] = {}, extremum[kLanes] = {};
     std::array<std::uint64_t, 7> state_counts[kLanes] = {};
     void Update(const double (&error)[kLanes], double (&output)[kLanes]);
     void ClearLane(int lane);
@@ -84,6 +84,12 @@ class CascadeLanes {
   CascadeLanes(const Airframe& controller_model, const LoopRates& rates, const VelocityLoopParams& velocity);
   void Attitude(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], bool position_due);
   void Actuate(const LaneStates& measured, double (&command_rad_s)[4][kLanes]);
+  // Update's body, compiled once per instruction set (core/lane_isa.hpp); Update picks the active one.
+  void UpdateBody(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], double (&command_rad_s)[4][kLanes]);
+  void UpdateAvx512(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], double (&command_rad_s)[4][kLanes]);
+  void UpdateAvx2(const LaneStates& measured, const Setpoint (&setpoints)[kLanes], double (&command_rad_s)[4][kLanes]);
+  void UpdateBaseline(const LaneStates& measured, const Setpoint (&setpoints)[kLanes],
+                      double (&command_rad_s)[4][kLanes]);
 
   LoopRates rates_;
   double tilt_limit_rad_;  // velocity_pid.tilt_limit_rad
@@ -97,15 +103,15 @@ class CascadeLanes {
   // Per-lane constants of the controller model.
   const Airframe* airframes_[kLanes] = {};
   std::optional<Mixer> mixers_[kLanes];
-  alignas(32) double mass_kg_[kLanes] = {}, gravity_m_s2_[kLanes] = {}, max_thrust_N_[kLanes] = {};
-  alignas(32) double inertia_kg_m2_[3][kLanes] = {}, rotor_inertia_kg_m2_[kLanes] = {}, spin_[4][kLanes] = {};
-  alignas(32) double inverse_mixer_[4][4][kLanes] = {};  // [wrench column][rotor][lane]
-  alignas(32) double speed_squared_min_[kLanes] = {}, speed_squared_max_[kLanes] = {};
+  alignas(64) double mass_kg_[kLanes] = {}, gravity_m_s2_[kLanes] = {}, max_thrust_N_[kLanes] = {};
+  alignas(64) double inertia_kg_m2_[3][kLanes] = {}, rotor_inertia_kg_m2_[kLanes] = {}, spin_[4][kLanes] = {};
+  alignas(64) double inverse_mixer_[4][4][kLanes] = {};  // [wrench column][rotor][lane]
+  alignas(64) double speed_squared_min_[kLanes] = {}, speed_squared_max_[kLanes] = {};
 
   // Per-lane memory: the held outer-loop outputs and the last command (for Eq. 20's gyroscopic term).
-  alignas(32) double thrust_N_[kLanes] = {}, roll_sp_rad_[kLanes] = {}, pitch_sp_rad_[kLanes] = {};
-  alignas(32) double rate_sp_B_rad_s_[3][kLanes] = {};
-  alignas(32) double last_command_rad_s_[4][kLanes] = {};
+  alignas(64) double thrust_N_[kLanes] = {}, roll_sp_rad_[kLanes] = {}, pitch_sp_rad_[kLanes] = {};
+  alignas(64) double rate_sp_B_rad_s_[3][kLanes] = {};
+  alignas(64) double last_command_rad_s_[4][kLanes] = {};
 };
 
 }  // namespace quadtune

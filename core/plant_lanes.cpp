@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/lane_isa.hpp"
 #include "core/mixer.hpp"
 
 namespace quadtune {
@@ -96,7 +97,7 @@ Eigen::Vector4d PlantLanes::DelayedCommand(int lane) const { return command_hist
 
 void PlantLanes::Step(const double (&speed_command_rad_s)[4][kLanes], const Disturbance* disturbances) {
   // The per-lane, branchy part (delay line, motor lag), as Plant::Step.
-  alignas(32) double speed_start[4][kLanes], speed_half[4][kLanes], speed_end[4][kLanes];
+  alignas(64) double speed_start[4][kLanes], speed_half[4][kLanes], speed_end[4][kLanes];
   for (int v = 0; v < kLanes; ++v) {
     const MotorModel& motor = airframes_[v]->motor;
     const MotorTiming& timing = motor_timing_[v];
@@ -178,17 +179,16 @@ void PlantLanes::Step(const double (&speed_command_rad_s)[4][kLanes], const Dist
   }
 }
 
-// Compiled for AVX2 (without FMA) and the baseline, chosen at run time; both give the same bits.
-__attribute__((target_clones("avx2", "default"))) void PlantLanes::IntegrateLanes(
-    const double (&speed_start)[4][kLanes], const double (&speed_half)[4][kLanes],
-    const double (&speed_end)[4][kLanes]) {
+[[gnu::always_inline]] inline void PlantLanes::IntegrateLanesBody(const double (&speed_start)[4][kLanes],
+                                                                 const double (&speed_half)[4][kLanes],
+                                                                 const double (&speed_end)[4][kLanes]) {
   LaneForcing f_start, f_half, f_end;
   Forcing(speed_start, f_start);
   Forcing(speed_half, f_half);
   Forcing(speed_end, f_end);
 
   constexpr int n = 13;
-  alignas(32) Lanes13 x, k1, k2, k3, k4, stage;
+  alignas(64) Lanes13 x, k1, k2, k3, k4, stage;
   for (int v = 0; v < kLanes; ++v) {
     for (int i = 0; i < 3; ++i) {
       x[i][v] = states_.position_W_m[i][v];
@@ -230,6 +230,28 @@ __attribute__((target_clones("avx2", "default"))) void PlantLanes::IntegrateLane
       states_.attitude_WB[i][v] = x[6 + i][v];
       states_.rotor_speed_rad_s[i][v] = speed_end[i][v];
     }
+  }
+}
+
+// The same body compiled for each instruction set (core/lane_isa.hpp), none with fused multiply-adds.
+__attribute__((target("avx512f"))) void PlantLanes::IntegrateLanesAvx512(const LaneSpeeds& start,
+                                                                        const LaneSpeeds& half,
+                                                                        const LaneSpeeds& end) {
+  IntegrateLanesBody(start, half, end);
+}
+__attribute__((target("avx2"))) void PlantLanes::IntegrateLanesAvx2(const LaneSpeeds& start, const LaneSpeeds& half,
+                                                                   const LaneSpeeds& end) {
+  IntegrateLanesBody(start, half, end);
+}
+void PlantLanes::IntegrateLanesBaseline(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end) {
+  IntegrateLanesBody(start, half, end);
+}
+
+void PlantLanes::IntegrateLanes(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end) {
+  switch (ActiveLaneIsa()) {
+    case LaneIsa::kAvx512: IntegrateLanesAvx512(start, half, end); return;
+    case LaneIsa::kAvx2: IntegrateLanesAvx2(start, half, end); return;
+    case LaneIsa::kBaseline: IntegrateLanesBaseline(start, half, end); return;
   }
 }
 

@@ -2,8 +2,9 @@
 // the same order as Plant::Step (core/plant.hpp), so every lane's trajectory is bit-identical to a Plant
 // flying that lane's airframe (tests/core/plant_lanes_test.cpp checks it). The state is kept as
 // structure of arrays, element [i][lane], so that each arithmetic operation of the RK4 stages acts on all
-// lanes at once (SSE2 pairs, or AVX2 quads where the CPU has them: the step is compiled for both and
-// chosen at run time; AVX2 without FMA, so no multiply-add is fused and the bits do not change).
+// lanes at once (SSE2 pairs, AVX2 quads or one AVX-512 octet of all eight lanes: the step is compiled for
+// each and the best the CPU has is chosen at run time, core/lane_isa.hpp; none with FMA, so no multiply-add
+// is fused and the bits do not change).
 // Why: one closed-loop step is bound by its chain of dependent operations, not by the instruction count;
 // independent vehicles interleaved operation by operation fill the idle slots (bench/README.md).
 #pragma once
@@ -17,15 +18,15 @@
 
 namespace quadtune {
 
-inline constexpr int kLanes = 4;
+inline constexpr int kLanes = 8;
 
 /// The rigid-body and rotor states of kLanes vehicles, element [i][lane] (units as PlantState).
 struct LaneStates {
-  alignas(32) double position_W_m[3][kLanes];
-  alignas(32) double velocity_W_m_s[3][kLanes];
-  alignas(32) double attitude_WB[4][kLanes];  ///< unit quaternion (w, x, y, z), body→world
-  alignas(32) double rate_B_rad_s[3][kLanes];
-  alignas(32) double rotor_speed_rad_s[4][kLanes];
+  alignas(64) double position_W_m[3][kLanes];
+  alignas(64) double velocity_W_m_s[3][kLanes];
+  alignas(64) double attitude_WB[4][kLanes];  ///< unit quaternion (w, x, y, z), body→world
+  alignas(64) double rate_B_rad_s[3][kLanes];
+  alignas(64) double rotor_speed_rad_s[4][kLanes];
 
   /// Lane `lane` as a PlantState, and back.
   [[nodiscard]] PlantState Lane(int lane) const;
@@ -58,19 +59,24 @@ class PlantLanes {
   using Lanes13 = double[13][kLanes];  // the rigid-body states (p, v, q, ω) of every lane
   /// RotorForcing (core/rigid_body.hpp) of every lane.
   struct LaneForcing {
-    alignas(32) double specific_thrust_m_s2[kLanes];
-    alignas(32) double torque_B_Nm[3][kLanes];
-    alignas(32) double rotor_momentum[kLanes];
-    alignas(32) double rotor_drag_scale[kLanes];
+    alignas(64) double specific_thrust_m_s2[kLanes];
+    alignas(64) double torque_B_Nm[3][kLanes];
+    alignas(64) double rotor_momentum[kLanes];
+    alignas(64) double rotor_drag_scale[kLanes];
     [[nodiscard]] RotorForcing Lane(int lane) const;
   };
   void Forcing(const double (&speed_rad_s)[4][kLanes], LaneForcing& forcing) const;
   /// RigidBodyDerivative (with AddDrag in the lanes that have drag; core/rigid_body.hpp), every lane at once.
   void Derivative(const Lanes13& x, const LaneForcing& forcing, Lanes13& dx) const;
   void AddDrag(const Lanes13& x, const LaneForcing& forcing, Lanes13& dx) const;
-  /// The rigid-body step of all lanes from the rotor speeds at the three stage times (the hot loops).
-  void IntegrateLanes(const double (&speed_start)[4][kLanes], const double (&speed_half)[4][kLanes],
-                      const double (&speed_end)[4][kLanes]);
+  using LaneSpeeds = double[4][kLanes];  // rotor speeds, [rotor][lane]
+  /// The rigid-body step of all lanes from the rotor speeds at the three stage times (the hot loops), on
+  /// the active instruction set (core/lane_isa.hpp): one compiled body per set.
+  void IntegrateLanes(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end);
+  void IntegrateLanesAvx512(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end);
+  void IntegrateLanesAvx2(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end);
+  void IntegrateLanesBaseline(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end);
+  void IntegrateLanesBody(const LaneSpeeds& start, const LaneSpeeds& half, const LaneSpeeds& end);
 
   double step_s_;
   const Airframe* airframes_[kLanes] = {};
@@ -79,27 +85,27 @@ class PlantLanes {
   MotorTiming motor_timing_[kLanes];
   CommandDelayLine command_history_[kLanes];
   // Constants of the derivative, per lane (as Plant's, [..][lane]).
-  alignas(32) double torque_from_speed_squared_[3][4][kLanes] = {};
-  alignas(32) double spin_[4][kLanes] = {};
-  alignas(32) double inertia_[3][kLanes] = {};
-  alignas(32) double inverse_inertia_[3][kLanes] = {};
-  alignas(32) double thrust_over_mass_[kLanes] = {};  // c_T / m
-  alignas(32) double rotor_inertia_[kLanes] = {};
-  alignas(32) double gravity_m_s2_[kLanes] = {};
-  alignas(32) double mass_kg_[kLanes] = {};
-  alignas(32) double inverse_four_hover_speed_[kLanes] = {};
+  alignas(64) double torque_from_speed_squared_[3][4][kLanes] = {};
+  alignas(64) double spin_[4][kLanes] = {};
+  alignas(64) double inertia_[3][kLanes] = {};
+  alignas(64) double inverse_inertia_[3][kLanes] = {};
+  alignas(64) double thrust_over_mass_[kLanes] = {};  // c_T / m
+  alignas(64) double rotor_inertia_[kLanes] = {};
+  alignas(64) double gravity_m_s2_[kLanes] = {};
+  alignas(64) double mass_kg_[kLanes] = {};
+  alignas(64) double inverse_four_hover_speed_[kLanes] = {};
   // The AeroModel per lane; drag_mask_ is all ones where the lane has drag: a bitwise select keeps the
   // drag arithmetic out of the other lanes.
-  alignas(32) std::uint64_t drag_mask_[kLanes] = {};
-  alignas(32) double linear_drag_xy_1_s_[kLanes] = {};
-  alignas(32) double linear_drag_z_1_s_[kLanes] = {};
-  alignas(32) double quadratic_drag_N_per_m2_s2_[kLanes] = {};
-  alignas(32) double centre_offset_m_[kLanes] = {};
+  alignas(64) std::uint64_t drag_mask_[kLanes] = {};
+  alignas(64) double linear_drag_xy_1_s_[kLanes] = {};
+  alignas(64) double linear_drag_z_1_s_[kLanes] = {};
+  alignas(64) double quadratic_drag_N_per_m2_s2_[kLanes] = {};
+  alignas(64) double centre_offset_m_[kLanes] = {};
   bool any_drag_ = false;  // lets the drag loops be skipped when no lane has drag
   // The disturbance of the current step, per lane.
-  alignas(32) double wind_velocity_W_m_s_[3][kLanes] = {};
-  alignas(32) double external_acceleration_[3][kLanes] = {};
-  alignas(32) double torque_B_Nm_[3][kLanes] = {};
+  alignas(64) double wind_velocity_W_m_s_[3][kLanes] = {};
+  alignas(64) double external_acceleration_[3][kLanes] = {};
+  alignas(64) double torque_B_Nm_[3][kLanes] = {};
 };
 
 }  // namespace quadtune

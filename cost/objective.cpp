@@ -205,16 +205,16 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
   // The margin loops are measured first: the position loops' dwells are the longest tasks.
   const std::size_t margin_loops = problem_.limits.HasMarginLimits() ? problem_.limits.margin_loops.size() : 0;
   std::vector<LoopMargins> margins(margin_loops);
-  // Work items: the margin loops, then the runs (longest first) one by one, or kLanes at a time as SIMD
+  // Work items: the margin loops, then the runs (longest first) one by one, or in batches flown as SIMD
   // lanes where the controller has a lane form (the same figures to the bit, faster).
   const ControllerParams* p = params ? &*params : nullptr;
-  // A four-lane step costs 1.3-1.8 one-vehicle steps (bench/README.md), so lanes pay when they fill:
-  // with one thread from two runs on, with T threads once there are more runs than T − 1 full batches
-  // (fewer runs fly faster one by one on the threads).
+  // An eight-lane step costs about 2.3 one-vehicle steps whether its lanes are full or not (bench/README.md),
+  // so the runs are split evenly over the threads, at most kLanes per batch, and flown as lanes when each
+  // batch holds three runs or more; fewer fly faster one by one.
   const std::size_t lane_threads = static_cast<std::size_t>(std::max(threads, 1));
-  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p) && run_order_.size() >= 2 &&
-                     run_order_.size() > static_cast<std::size_t>(kLanes) * (lane_threads - 1);
-  const std::size_t width = lanes ? static_cast<std::size_t>(kLanes) : 1;
+  const std::size_t per_thread = std::min<std::size_t>(kLanes, (run_order_.size() + lane_threads - 1) / lane_threads);
+  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p) && per_thread >= 3;
+  const std::size_t width = lanes ? per_thread : 1;
   const std::size_t batches = (run_order_.size() + width - 1) / width;
   ForEachInParallel(margin_loops + batches, threads, [&](std::size_t i) {
     if (i < margin_loops) {

@@ -82,7 +82,8 @@ class Objective {
   [[nodiscard]] LoopMargins EstimateMargins(const ControllerParams* params, const LoopId& loop) const noexcept;
   /// Whether evaluations may fly the runs of a controller that has a lane form (cascade and DCLIPID in the
   /// paper thrust form) as SIMD lanes, kLanes at a time (on by default; the results are the same to the
-  /// bit either way). They do when that is faster: from 2 runs on 1 thread, from kLanes·(T − 1) + 1 on T.
+  /// bit either way). They do when that is faster: when the runs split over T threads give each thread
+  /// three or more (batches of at most kLanes).
   void set_use_lanes(bool on) { use_lanes_ = on; }
   /// The cost of the scenario figures of one run (exposed for reports and tests).
   [[nodiscard]] static double RunCostOf(const Scenario& scenario, const ScenarioFigures& figures,

@@ -1,4 +1,4 @@
-// core/cascade_lanes: kLanes cascade (DCLIPID) controllers as SIMD lanes give, lane by lane and bit for
+// core/cascade_lanes: kLanes (eight) cascade (DCLIPID) controllers as SIMD lanes give, lane by lane and bit for
 // bit, the commands of CascadeController (DclipidController), which the closed-loop tests check against physics — in flight with a
 // different airframe per lane, through the mixer's desaturation, yaw wrapping, and on the states where
 // the scalar code branches (libm's atan2 on the axes, gimbal lock, NaN).
@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "core/plant.hpp"
+#include "tests/core/lane_isa_util.hpp"
 #include "tests/core/paper_airframe.hpp"
 
 namespace quadtune {
@@ -23,16 +24,33 @@ using LaneAirframes = std::array<Airframe, kLanes>;
 using LaneSetpoints = std::array<Setpoint, kLanes>;
 
 // Four different vehicles: the paper's; heavier with other inertia; an asymmetric (non-square) X; and
-// weak motors (Ω_max 560 rad/s) that saturate on large steps.
-LaneAirframes FourAirframes() {
-  LaneAirframes a{test::PaperAirframe(), test::PaperAirframe(), test::PaperAirframe(), test::PaperAirframe()};
+// weak motors (Ω_max 560 rad/s) that saturate on large steps. Lanes 4..7: the same four, 10 % lighter.
+LaneAirframes EightAirframes() {
+  LaneAirframes a;
+  a.fill(test::PaperAirframe());
   a[1].mass_kg = 2.4;
   a[1].inertia_kg_m2 = Eigen::Vector3d(0.013, 0.0118, 0.0151);
   for (int i = 0; i < 4; ++i) a[2].rotors[i].position_B_m.x() *= i < 2 ? 1.2 : 0.9;
   a[2].rotor_inertia_kg_m2 = 8e-5;
   a[3].motor.speed_max_rad_s = 560.0;
   a[3].motor.speed_min_rad_s = 150.0;
+  for (int v = 4; v < kLanes; ++v) {
+    a[v] = a[v - 4];
+    a[v].mass_kg *= 0.9;
+  }
   return a;
+}
+
+Setpoint At(double x, double y, double z, double yaw) { return {.position_W_m = Eigen::Vector3d(x, y, z), .yaw_rad = yaw}; }
+
+// Four setpoints for lanes 0..3; lanes 4..7 get them mirrored (x, y and yaw negated).
+LaneSetpoints Lanes(const std::array<Setpoint, 4>& four) {
+  LaneSetpoints sp;
+  for (int v = 0; v < kLanes; ++v) {
+    const Setpoint& s = four[static_cast<std::size_t>(v % 4)];
+    sp[v] = v < 4 ? s : At(-s.position_W_m.x(), -s.position_W_m.y(), s.position_W_m.z(), -s.yaw_rad);
+  }
+  return sp;
 }
 
 // Compares one update of the lanes with one update of each lane's own CascadeController; returns the
@@ -54,9 +72,9 @@ std::optional<std::string> FirstDifference(const double (&lanes)[4][kLanes], con
 // Flies the four airframes, each with its own Plant, once under four CascadeControllers and once under
 // one CascadeLanes, for `steps` 1 ms steps; the setpoints switch to `second` half-way. Every command must
 // match. Returns how many updates had at least one lane in the mixer's desaturation (off the exact inverse).
-template <class Controller = CascadeController, class Params>
-int ExpectSameFlight(const Params& params, const LaneAirframes& airframes, const LaneSetpoints& first,
-                     const LaneSetpoints& second, int steps) {
+template <class Controller, class Params>
+int ExpectSameFlightOnce(const Params& params, const LaneAirframes& airframes, const LaneSetpoints& first,
+                         const LaneSetpoints& second, int steps) {
   std::vector<Plant> scalar_plants, lane_plants;
   std::vector<Controller> controllers;
   for (int v = 0; v < kLanes; ++v) {
@@ -99,13 +117,20 @@ int ExpectSameFlight(const Params& params, const LaneAirframes& airframes, const
   return saturated_updates;
 }
 
-Setpoint At(double x, double y, double z, double yaw) { return {.position_W_m = Eigen::Vector3d(x, y, z), .yaw_rad = yaw}; }
+// ExpectSameFlightOnce on every lane kernel of the CPU; the count of the last (the bits are the same on all).
+template <class Controller = CascadeController, class Params>
+int ExpectSameFlight(const Params& params, const LaneAirframes& airframes, const LaneSetpoints& first,
+                     const LaneSetpoints& second, int steps) {
+  int saturated = 0;
+  test::OnEveryLaneIsa([&] { saturated = ExpectSameFlightOnce<Controller>(params, airframes, first, second, steps); });
+  return saturated;
+}
 
-TEST(CascadeLanes, FourAirframesFlyTheSameCommandsAsFourCascadeControllers) {
+TEST(CascadeLanes, EightAirframesFlyTheSameCommandsAsEightCascadeControllers) {
   // Steps on all axes with yaw setpoints past ±π (the yaw error wraps), then back.
-  const LaneSetpoints first{At(1, 1, 1, 0), At(-2, 0.5, 3, 3.0), At(0.5, -1, -0.5, -3.1), At(4, -4, 2, 1.0)};
-  const LaneSetpoints second{At(0, 0, 0, 0), At(-2, 0.5, 3, -3.0), At(0.5, -1, -0.5, 3.1), At(-4, 4, 0, -2.5)};
-  const int saturated = ExpectSameFlight(CascadeParams{}, FourAirframes(), first, second, 6000);
+  const LaneSetpoints first = Lanes({At(1, 1, 1, 0), At(-2, 0.5, 3, 3.0), At(0.5, -1, -0.5, -3.1), At(4, -4, 2, 1.0)});
+  const LaneSetpoints second = Lanes({At(0, 0, 0, 0), At(-2, 0.5, 3, -3.0), At(0.5, -1, -0.5, 3.1), At(-4, 4, 0, -2.5)});
+  const int saturated = ExpectSameFlight(CascadeParams{}, EightAirframes(), first, second, 6000);
   // The weak-motor lane must have gone through the desaturation, or the test would not cover it.
   EXPECT_GT(saturated, 50);
 }
@@ -118,22 +143,22 @@ TEST(CascadeLanes, SameCommandsWithSlowerOuterLoopsAndOtherGains) {
   params.rate_roll = {.kp = 25.0, .ki = 4.0, .kd = 0.2};
   params.rate_pitch = {.kp = 18.0, .ki = 1.0, .kd = 0.1};
   params.velocity.z.kd = 0.3;
-  const LaneSetpoints first{At(1, 1, 1, 0.5), At(-1, 0, 2, -1.0), At(0, 2, 0, 2.0), At(2, -2, -1, 0)};
-  const LaneSetpoints second{At(0, 0, 1, 0), At(0, 0, 0, 0), At(0, 0, 0, 0), At(0, 0, 0, 0)};
-  ExpectSameFlight(params, FourAirframes(), first, second, 4000);
+  const LaneSetpoints first = Lanes({At(1, 1, 1, 0.5), At(-1, 0, 2, -1.0), At(0, 2, 0, 2.0), At(2, -2, -1, 0)});
+  const LaneSetpoints second = Lanes({At(0, 0, 1, 0), At(0, 0, 0, 0), At(0, 0, 0, 0), At(0, 0, 0, 0)});
+  ExpectSameFlight(params, EightAirframes(), first, second, 4000);
 }
 
 // DCLIPID: the tanh outer laws (|K·e/V| above 0.625, where Tanh takes libm's exp) and the HSIC-PID rate
 // loop through its states, on the same four airframes; both presets.
-TEST(CascadeLanes, DclipidFliesTheSameCommandsAsFourDclipidControllers) {
-  const LaneSetpoints first{At(1, 1, 1, 0), At(-2, 0.5, 3, 3.0), At(0.5, -1, -0.5, -3.1), At(4, -4, 2, 1.0)};
-  const LaneSetpoints second{At(0, 0, 0, 0), At(-2, 0.5, 3, -3.0), At(0.5, -1, -0.5, 3.1), At(-4, 4, 0, -2.5)};
+TEST(CascadeLanes, DclipidFliesTheSameCommandsAsEightDclipidControllers) {
+  const LaneSetpoints first = Lanes({At(1, 1, 1, 0), At(-2, 0.5, 3, 3.0), At(0.5, -1, -0.5, -3.1), At(4, -4, 2, 1.0)});
+  const LaneSetpoints second = Lanes({At(0, 0, 0, 0), At(-2, 0.5, 3, -3.0), At(0.5, -1, -0.5, 3.1), At(-4, 4, 0, -2.5)});
   DclipidParams params;
-  EXPECT_GT(ExpectSameFlight<DclipidController>(params, FourAirframes(), first, second, 6000), 50);
+  EXPECT_GT(ExpectSameFlight<DclipidController>(params, EightAirframes(), first, second, 6000), 50);
   params.preset = HsicPreset::kPaperLiteral;
   params.loop_rates_hz = {.position_hz = 125.0, .attitude_hz = 250.0, .rate_hz = 1000.0};
   params.rate_roll.kd = 0.05;
-  ExpectSameFlight<DclipidController>(params, FourAirframes(), first, second, 4000);
+  ExpectSameFlight<DclipidController>(params, EightAirframes(), first, second, 4000);
 }
 
 TEST(CascadeLanes, ThePaperFormOnly) {
@@ -165,27 +190,30 @@ TEST(CascadeLanes, SameCommandsOnTheBranchingStates) {
   inverted.attitude_WB = Eigen::Vector4d(0.0, 1.0, 0.0, 0.0);
   inverted.velocity_W_m_s = Eigen::Vector3d(0.5, -1.0, 2.0);
   broken.position_W_m.x() = std::nan("");
-  const std::array<PlantState, kLanes> states{hover, gimbal, inverted, broken};
-  const LaneSetpoints sp{At(0, 0, 0, 0), At(1, 0, 0, M_PI), At(0, 1, 0, -M_PI), At(1, 1, 1, 0)};
-  CascadeLanes lanes(airframe, CascadeParams{});
+  // Lanes 4..6 repeat lanes 0..2; lane 7 hovers (one NaN lane among seven good ones).
+  const std::array<PlantState, kLanes> states{hover, gimbal, inverted, broken, hover, gimbal, inverted, hover};
+  const LaneSetpoints sp = Lanes({At(0, 0, 0, 0), At(1, 0, 0, M_PI), At(0, 1, 0, -M_PI), At(1, 1, 1, 0)});
   LaneStates measured{};
   Setpoint setpoints[kLanes];
   std::array<Eigen::Vector4d, kLanes> scalar;
-  std::vector<CascadeController> controllers;
   for (int v = 0; v < kLanes; ++v) {
     measured.SetLane(v, states[v]);
     setpoints[v] = sp[v];
-    controllers.emplace_back(airframe, CascadeParams{});
   }
-  for (int update = 0; update < 3; ++update) {
-    for (int v = 0; v < kLanes; ++v) scalar[v] = controllers[v].Update(states[v], sp[v]);
-    double command[4][kLanes];
-    lanes.Update(measured, setpoints, command);
-    const std::optional<std::string> difference = FirstDifference(command, scalar);
-    EXPECT_FALSE(difference) << "update " << update << ": " << *difference;
-  }
-  // The NaN lane did go NaN (so the check above compared something).
-  EXPECT_TRUE(scalar[3].array().isNaN().any());
+  test::OnEveryLaneIsa([&] {
+    CascadeLanes lanes(airframe, CascadeParams{});
+    std::vector<CascadeController> controllers(kLanes, CascadeController(airframe, CascadeParams{}));
+    for (int update = 0; update < 3; ++update) {
+      for (int v = 0; v < kLanes; ++v) scalar[v] = controllers[v].Update(states[v], sp[v]);
+      double command[4][kLanes];
+      lanes.Update(measured, setpoints, command);
+      const std::optional<std::string> difference = FirstDifference(command, scalar);
+      EXPECT_FALSE(difference) << "update " << update << ": " << *difference;
+    }
+    // The NaN lane did go NaN (so the check above compared something), and only it.
+    EXPECT_TRUE(scalar[3].array().isNaN().any());
+    EXPECT_TRUE(scalar[7].allFinite());
+  });
 }
 
 }  // namespace

@@ -6,14 +6,17 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/plant.hpp"
 #include "core/plant_lanes.hpp"
+#include "tests/core/lane_isa_util.hpp"
 #include "tests/core/paper_airframe.hpp"
 
 namespace quadtune {
@@ -25,8 +28,8 @@ using Airframes = std::array<Airframe, kLanes>;
 // Lane 0: the paper's ideal motors, τ of three whole steps. Lane 1: lagged, T_m 0.02 s rising and
 // 0.035 s falling, τ 4.3 ms (a fraction of 0.3). Lane 2: another mass, inertia and a non-square X,
 // lagged, τ 0.7 ms (less than a step, switch after mid-step), speed limits [50, 900]. Lane 3: lagged,
-// τ 1.5 ms, with the drag model on.
-Airframes FourAirframes() {
+// τ 1.5 ms, with the drag model on. Lanes 4..7: lanes 0..3 again, 8 % heavier and with 30 % more inertia.
+Airframes EightAirframes() {
   Airframes a;
   a[0] = test::PaperAirframe(0.0, 0.003);
   a[1] = test::PaperAirframe(0.02, 0.0043);
@@ -49,6 +52,11 @@ Airframes FourAirframes() {
   a[3] = test::PaperAirframe(0.03, 0.0015);
   a[3].aero = {.linear_drag_xy_1_s = 0.3, .linear_drag_z_1_s = 0.1, .quadratic_drag_N_per_m2_s2 = 0.02,
                .centre_offset_m = 0.12};
+  for (int v = 4; v < kLanes; ++v) {
+    a[v] = a[v - 4];
+    a[v].mass_kg *= 1.08;
+    a[v].inertia_kg_m2 *= 1.3;
+  }
   for (const Airframe& airframe : a) airframe.Validate();
   return a;
 }
@@ -145,30 +153,53 @@ struct Fleet {
   std::array<std::optional<Plant>, kLanes> plants;
 };
 
+// The lanes start on the best kernel the CPU has, and each kernel it has can be chosen.
+TEST(LaneIsa, TheBestKernelIsActiveAndEachCanBeChosen) {
+  const std::vector<LaneIsa> isas = SupportedLaneIsas();
+  ASSERT_FALSE(isas.empty());
+  EXPECT_EQ(isas.front(), LaneIsa::kBaseline);
+  EXPECT_EQ(ActiveLaneIsa(), isas.back());
+  for (const LaneIsa isa : isas) {
+    SetLaneIsa(isa);
+    EXPECT_EQ(ActiveLaneIsa(), isa) << LaneIsaName(isa);
+  }
+  SetLaneIsa(isas.back());
+  std::printf("lane kernels of this CPU:");
+  for (const LaneIsa isa : isas) std::printf(" %s", std::string(LaneIsaName(isa)).c_str());
+  std::printf("\n");
+}
+
 TEST(PlantLanes, EveryLaneHoldsTheBitsOfItsPlant) {
-  Fleet fleet(FourAirframes());
-  for (int v = 0; v < kLanes; ++v) ASSERT_TRUE(SameBits(fleet.lanes, v, *fleet.plants[v], -1));
-  ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 0, 5000));
-  // The run went somewhere: the drag lane moved and every lane is still finite.
-  EXPECT_GT(fleet.lanes.LaneState(3).velocity_W_m_s.norm(), 0.1);
-  for (int v = 0; v < kLanes; ++v) EXPECT_TRUE(fleet.lanes.LaneState(v).rate_B_rad_s.allFinite());
+  test::OnEveryLaneIsa([] {
+    Fleet fleet(EightAirframes());
+    for (int v = 0; v < kLanes; ++v) ASSERT_TRUE(SameBits(fleet.lanes, v, *fleet.plants[v], -1));
+    ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 0, 5000));
+    // The run went somewhere: the drag lanes moved and every lane is still finite.
+    EXPECT_GT(fleet.lanes.LaneState(3).velocity_W_m_s.norm(), 0.1);
+    EXPECT_GT(fleet.lanes.LaneState(7).velocity_W_m_s.norm(), 0.1);
+    for (int v = 0; v < kLanes; ++v) EXPECT_TRUE(fleet.lanes.LaneState(v).rate_B_rad_s.allFinite());
+  });
 }
 
 TEST(PlantLanes, NoDisturbancesIsTheDefaultDisturbance) {
-  Fleet fleet(FourAirframes());
-  const double command[4][kLanes] = {{400, 500, 600, 700}, {410, 510, 610, 710}, {420, 520, 620, 720},
-                                     {430, 530, 630, 730}};
-  for (long k = 0; k < 100; ++k) {
-    fleet.lanes.Step(command);
-    for (int v = 0; v < kLanes; ++v) {
-      fleet.plants[v]->Step(Eigen::Vector4d(command[0][v], command[1][v], command[2][v], command[3][v]));
-      ASSERT_TRUE(SameBits(fleet.lanes, v, *fleet.plants[v], k));
+  test::OnEveryLaneIsa([] {
+    Fleet fleet(EightAirframes());
+    double command[4][kLanes];
+    for (int i = 0; i < 4; ++i) {
+      for (int v = 0; v < kLanes; ++v) command[i][v] = 400.0 + 10.0 * i + 50.0 * v;
     }
-  }
+    for (long k = 0; k < 100; ++k) {
+      fleet.lanes.Step(command);
+      for (int v = 0; v < kLanes; ++v) {
+        fleet.plants[v]->Step(Eigen::Vector4d(command[0][v], command[1][v], command[2][v], command[3][v]));
+        ASSERT_TRUE(SameBits(fleet.lanes, v, *fleet.plants[v], k));
+      }
+    }
+  });
 }
 
 TEST(PlantLanes, ResetOfOneLaneLeavesTheOthers) {
-  Fleet fleet(FourAirframes());
+  Fleet fleet(EightAirframes());
   ASSERT_NO_FATAL_FAILURE(StepAndCompare(fleet.lanes, fleet.plants, 0, 1500));
   // Lane 1 restarts mid-run in another airframe (lane 2's), from another state.
   const Airframe& airframe = fleet.airframes[2];
@@ -187,7 +218,7 @@ TEST(PlantLanes, ResetOfOneLaneLeavesTheOthers) {
 TEST(PlantLanes, ADivergingLaneLeavesTheOthers) {
   // Lane 2 may spin its rotors to 1e150 rad/s, and is told to, on one rotor: the thrust overflows to
   // inf within a few steps and its state turns to NaN.
-  Airframes airframes = FourAirframes();
+  Airframes airframes = EightAirframes();
   airframes[2].motor.speed_max_rad_s = 1e150;
   Fleet fleet(airframes);
   const long steps = 300;

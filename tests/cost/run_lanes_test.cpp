@@ -13,6 +13,7 @@
 #include "core/plant_lanes.hpp"
 #include "cost/objective.hpp"
 #include "cost/problem.hpp"
+#include "tests/core/lane_isa_util.hpp"
 #include "tests/core/paper_airframe.hpp"
 
 namespace quadtune {
@@ -73,12 +74,17 @@ void ExpectLanesAsRunScenario(const std::vector<Airframe>& plants, const Airfram
   std::vector<LaneRun> runs;
   for (std::size_t i = 0; i < plants.size(); ++i) runs.push_back({&plants[i], &model, &scenarios[i]});
   const SimulationOptions options;
-  const std::vector<ScenarioFigures> lanes = RunScenariosInLanes(runs, params, options);
-  ASSERT_EQ(lanes.size(), runs.size());
+  std::vector<ScenarioFigures> scalar;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    ExpectSameFigures(lanes[i], RunScenario(plants[i], model, params, scenarios[i], options, [](const Sample&) {}),
-                      "run " + std::to_string(i) + " (" + scenarios[i].name + ")");
+    scalar.push_back(RunScenario(plants[i], model, params, scenarios[i], options, [](const Sample&) {}));
   }
+  test::OnEveryLaneIsa([&] {
+    const std::vector<ScenarioFigures> lanes = RunScenariosInLanes(runs, params, options);
+    ASSERT_EQ(lanes.size(), runs.size());
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      ExpectSameFigures(lanes[i], scalar[i], "run " + std::to_string(i) + " (" + scenarios[i].name + ")");
+    }
+  });
 }
 
 Scenario Shortened(Scenario s, double duration_s) {
@@ -104,6 +110,25 @@ TEST(RunScenariosInLanes, FourKindsOfScenarioOnSpreadLaggedAirframesAsRunScenari
   const std::vector<Scenario> scenarios{noisy_step, Shortened(PaperSineScenario(), 12.0),
                                         Shortened(PaperWindHoverScenario(), 15.0), Shortened(PaperWaypointScenario(), 8.0)};
   ExpectLanesAsRunScenario(plants, nominal, scenarios, CascadeParams{});
+}
+
+// Every lane full: eight spread airframes, lagged with fractional delays, on four kinds of scenario.
+TEST(RunScenariosInLanes, EightRunsFillEveryLane) {
+  static_assert(kLanes == 8);
+  const Airframe nominal = test::GoldenAirframe();
+  Spread spread;
+  spread.samples = 7;
+  spread.mass_fraction = 0.1;
+  spread.motor_time_constant_fraction = 0.3;
+  spread.motor_delay_fraction = 0.4;
+  const std::vector<Airframe> plants = SpreadAirframes(nominal, spread);
+  ASSERT_EQ(plants.size(), 8u);
+  const std::vector<Scenario> kinds{Shortened(PaperStepScenario(), 4.0), Shortened(PaperSineScenario(), 5.0),
+                                    Shortened(PaperWindHoverScenario(), 6.0), Shortened(PaperWaypointScenario(), 4.0)};
+  std::vector<Scenario> scenarios;
+  for (std::size_t i = 0; i < plants.size(); ++i) scenarios.push_back(kinds[i % kinds.size()]);
+  ExpectLanesAsRunScenario(plants, nominal, scenarios, CascadeParams{});
+  ExpectLanesAsRunScenario(plants, nominal, scenarios, DclipidParams{});
 }
 
 // DCLIPID, with its HSIC state counts; its default gains fly the paper airframe's ideal motors (with
@@ -144,7 +169,7 @@ TEST(RunScenariosInLanes, PidAndTheFirmwareFormsStayScalar) {
   EXPECT_THROW(RunScenariosInLanes({&run, 1}, PidControllerParams{}, SimulationOptions{}), std::invalid_argument);
 }
 
-// The objective of a robust problem (spread airframes × two scenarios = 10 runs, so batches of 4, 4, 2):
+// The objective of a robust problem (spread airframes × two scenarios = 10 runs: two batches of five lanes on 2 threads):
 // the same evaluation, to the bit, with lanes as without, on 1 and 2 threads.
 TEST(ObjectiveInLanes, SameEvaluationWithAndWithoutLanes) {
   Problem p;
