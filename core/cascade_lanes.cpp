@@ -63,7 +63,7 @@ void CascadeLanes::PidLanes::Configure(const Pid& pid) {
 
 void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[lane] = previous_measurement[lane] = 0.0; }
 
-// Tanh of each lane, as Tanh (core/elementary_functions); one by one: above |x| = 0.625 it needs libm's exp.
+// Tanh of each lane, as Tanh (core/elementary_functions): vectorised below |x| = 0.625, libm's exp above.
 [[gnu::always_inline]] inline void CascadeLanes::OuterLaw::Apply(int axis, const double (&error)[kLanes],
                                                                  double (&output)[kLanes]) const {
   const double k = gain[axis], v_max = limit[axis];
@@ -71,10 +71,10 @@ void CascadeLanes::PidLanes::ClearLane(int lane) { integral[lane] = derivative[l
     for (int v = 0; v < kLanes; ++v) output[v] = k * error[v];
     return;
   }
-  alignas(64) double x[kLanes];
+  alignas(64) double x[kLanes], tanh_x[kLanes];
   for (int v = 0; v < kLanes; ++v) x[v] = k * error[v] / v_max;
-  for (int v = 0; v < kLanes; ++v) x[v] = Tanh(x[v]);
-  for (int v = 0; v < kLanes; ++v) output[v] = v_max * x[v];
+  TanhLanes<kLanes>(x, tanh_x);
+  for (int v = 0; v < kLanes; ++v) output[v] = v_max * tanh_x[v];
 }
 
 // Hsic::Update for every lane: the one HsicStep (core/hsic.hpp) per lane, which selects instead of branching.

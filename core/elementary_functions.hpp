@@ -88,6 +88,16 @@ inline void Atan2Lanes(const double* __restrict y, const double* __restrict x, d
   }
 }
 
+namespace elementary_detail {
+// tanh(x) for 1e-9 ≤ |x| < 0.625: x + x·z·P(z)/Q(z), z = x² (Cephes' rational form).
+inline double TanhRational(double x) {
+  const double z = x * x;
+  const double p = (-9.64399179425052238628e-1 * z - 9.92877231001918586564e1) * z - 1.61468768441708447952e3;
+  const double q = ((z + 1.12811678491632931402e2) * z + 2.23548839060100448583e3) * z + 4.84406305325125486048e3;
+  return x + x * (z * p / q);
+}
+}  // namespace elementary_detail
+
 /// tanh(x) within 2 ulp of std::tanh (for |x| ≥ 22, where it rounds to ±1, std::tanh itself); NaN in, NaN out.
 inline double Tanh(double x) {
   const double a = std::abs(x);
@@ -96,10 +106,21 @@ inline double Tanh(double x) {
     return std::copysign(1.0 - 2.0 / (std::exp(2.0 * a) + 1.0), x);  // ≥ 0.55: the subtraction costs < 1 ulp
   }
   if (a < 1e-9) return x;  // x³/3 is below half an ulp of x; keeps −0
-  const double z = x * x;
-  const double p = (-9.64399179425052238628e-1 * z - 9.92877231001918586564e1) * z - 1.61468768441708447952e3;
-  const double q = ((z + 1.12811678491632931402e2) * z + 2.23548839060100448583e3) * z + 4.84406305325125486048e3;
-  return x + x * (z * p / q);
+  return elementary_detail::TanhRational(x);
+}
+
+/// Tanh of N values, out[i] = Tanh(x[i]) to the bit: the rational branch (|x| < 0.625) for every value
+/// without branches, so that the loop vectorises, then the values that need libm's exp (or are NaN)
+/// redone one by one.
+template <int N>
+inline void TanhLanes(const double* __restrict x, double* __restrict out) {
+  for (int i = 0; i < N; ++i) {
+    const double rational = elementary_detail::TanhRational(x[i]);
+    out[i] = std::abs(x[i]) < 1e-9 ? x[i] : rational;
+  }
+  for (int i = 0; i < N; ++i) {
+    if (!(std::abs(x[i]) < 0.625)) out[i] = Tanh(x[i]);
+  }
 }
 
 }  // namespace quadtune

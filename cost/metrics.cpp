@@ -80,8 +80,10 @@ SineMeter::SineMeter(double centre, double amplitude, double omega, double start
     : centre_(centre), amplitude_(amplitude), omega_(omega), start_(start), end_(end), max_lag_(max_lag) {}
 
 void SineMeter::Add(double t, double y) {
-  if (t < start_ || t > end_) return;
-  const double s = std::sin(omega_ * t), c = std::cos(omega_ * t);
+  if (InWindow(t)) AddInWindow(y, std::sin(omega_ * t), std::cos(omega_ * t));
+}
+
+void SineMeter::AddInWindow(double y, double s, double c) {
   sum_sin_ += (y - centre_) * s;
   sum_cos_ += (y - centre_) * c;
   max_error_ = std::max(max_error_, std::fabs(centre_ + amplitude_ * s - y));

@@ -59,6 +59,11 @@ class SineMeter {
   SineMeter(double centre, double amplitude, double angular_frequency_rad_s, double window_start_s,
             double window_end_s, double max_lag_s);
   void Add(double time_s, double response);
+  /// Add with the reference's sin ωt and cos ωt already known (axes of one frequency share them); only
+  /// for a time inside the window.
+  void AddInWindow(double response, double sin_omega_t, double cos_omega_t);
+  [[nodiscard]] bool InWindow(double time_s) const { return time_s >= start_ && time_s <= end_; }
+  [[nodiscard]] double angular_frequency_rad_s() const { return omega_; }
   [[nodiscard]] SineMetrics Result() const;
 
  private:

@@ -1,5 +1,7 @@
 #include "cost/run.hpp"
 
+#include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -36,7 +38,18 @@ void ScenarioMeter::Add(const Sample& sample) {
   const double t = sample.time_s;
   const Eigen::Vector3d& p = sample.state.position_W_m;
   for (std::size_t i = 0; i < step_.size(); ++i) step_[i].Add(t, p[static_cast<Eigen::Index>(i)]);
-  for (std::size_t i = 0; i < sine_.size(); ++i) sine_[i].Add(t, p[static_cast<Eigen::Index>(i)]);
+  // The axes' sines share sin ωt and cos ωt where their frequencies are the same (the same bits, fewer calls).
+  double omega = std::numeric_limits<double>::quiet_NaN(), sin_omega_t = 0.0, cos_omega_t = 0.0;
+  for (std::size_t i = 0; i < sine_.size(); ++i) {
+    SineMeter& meter = sine_[i];
+    if (!meter.InWindow(t)) continue;
+    if (!(meter.angular_frequency_rad_s() == omega)) {
+      omega = meter.angular_frequency_rad_s();
+      sin_omega_t = std::sin(omega * t);
+      cos_omega_t = std::cos(omega * t);
+    }
+    meter.AddInWindow(p[static_cast<Eigen::Index>(i)], sin_omega_t, cos_omega_t);
+  }
   if (!levels_.empty()) {
     const Eigen::Vector3d e = (p - scenario_.start_W_m).cwiseAbs();
     for (LevelAccumulator& level : levels_) {

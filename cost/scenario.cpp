@@ -1,6 +1,7 @@
 #include "cost/scenario.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace quadtune {
@@ -12,11 +13,18 @@ Setpoint Scenario::At(double t) const {
     case ScenarioKind::kStep:
     case ScenarioKind::kWaypoint: sp.position_W_m = start_W_m + amplitude_m; break;
     case ScenarioKind::kHover: sp.position_W_m = start_W_m; break;
-    case ScenarioKind::kSine:
+    case ScenarioKind::kSine: {
+      // Axes of one frequency share sin ωt (the same bits, fewer calls).
+      double omega = std::numeric_limits<double>::quiet_NaN(), sin_omega_t = 0.0;
       for (int i = 0; i < 3; ++i) {
-        sp.position_W_m[i] = start_W_m[i] + amplitude_m[i] * std::sin(angular_frequency_rad_s[i] * t);
+        if (!(angular_frequency_rad_s[i] == omega)) {
+          omega = angular_frequency_rad_s[i];
+          sin_omega_t = std::sin(omega * t);
+        }
+        sp.position_W_m[i] = start_W_m[i] + amplitude_m[i] * sin_omega_t;
       }
       break;
+    }
   }
   return sp;
 }

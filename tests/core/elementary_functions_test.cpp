@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -82,6 +83,29 @@ TEST(Tanh, IsOddBoundedAndLibmsAtTheEnds) {
     EXPECT_EQ(std::signbit(Tanh(x)), std::signbit(std::tanh(x))) << x;
   }
   EXPECT_TRUE(std::isnan(Tanh(std::nan(""))));
+}
+
+// The lane form gives Tanh's bits for every value, on both of its branches, at the switch, tiny, ±0,
+// saturated, infinite and NaN.
+TEST(Tanh, LanesGiveTanhsBits) {
+  Random random(12);
+  constexpr int kN = 8;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> values = {0.0, -0.0, 1e-10, -1e-10, 1e-9, 0.625, -0.625, std::nextafter(0.625, 0.0), 22.0, -30.0,
+                                inf, -inf, std::nan("")};
+  for (int k = 0; k < 200'000; ++k) {
+    values.push_back(k % 2 == 1 ? random.Uniform(-3.0, 3.0) : random.Uniform(-1.0, 1.0) * std::exp(random.Uniform(-30.0, 0.0)));
+  }
+  while (values.size() % kN != 0) values.push_back(0.3);
+  for (std::size_t first = 0; first < values.size(); first += kN) {
+    double out[kN];
+    TanhLanes<kN>(&values[first], out);
+    for (int i = 0; i < kN; ++i) {
+      const double x = values[first + static_cast<std::size_t>(i)], expected = Tanh(x);
+      ASSERT_TRUE(std::memcmp(&out[i], &expected, sizeof expected) == 0 || (std::isnan(out[i]) && std::isnan(expected)))
+          << "x " << x << ": lanes " << out[i] << ", Tanh " << expected;
+    }
+  }
 }
 
 }  // namespace
