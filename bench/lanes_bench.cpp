@@ -139,7 +139,8 @@ const bool kPerKernelRegistered = [] {
   using Bench = void (*)(benchmark::State&);
   const std::pair<const char*, Bench> benches[] = {{"BM_PlantStepLanes", BM_PlantStepLanes},
                                                    {"BM_ClosedLoopStepLanes_cascade", BM_ClosedLoopStepLanes_cascade},
-                                                   {"BM_ClosedLoopStepLanes_dclipid", BM_ClosedLoopStepLanes_dclipid}};
+                                                   {"BM_ClosedLoopStepLanes_dclipid", BM_ClosedLoopStepLanes_dclipid},
+                                                   {"BM_StepScenario10sLanes_cascade", BM_StepScenario10sLanes_cascade}};
   for (const auto& [name, bench] : benches) {
     for (const LaneIsa isa : {LaneIsa::kBaseline, LaneIsa::kAvx2, LaneIsa::kAvx512}) {
       const std::string full = std::string(name) + "/" + std::string(LaneIsaName(isa));
