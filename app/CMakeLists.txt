@@ -3,7 +3,8 @@
 # here only.
 add_library(quadtune_app STATIC cli.cpp command_line.cpp simulate_command.cpp tune_command.cpp compare_command.cpp
                                 identify_command.cpp identify_vehicle_command.cpp export_command.cpp log_command.cpp
-                                init_command.cpp validate_command.cpp analyze_command.cpp progress_line.cpp mpi_job.cpp)
+                                init_command.cpp validate_command.cpp analyze_command.cpp progress_line.cpp mpi_job.cpp
+                                rank_status.cpp)
 target_include_directories(quadtune_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadtune_app PUBLIC quadtune_report quadtune_firmware quadtune_study quadtune_io
                                    PRIVATE Boost::program_options)

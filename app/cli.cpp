@@ -72,7 +72,7 @@ std::string GeneralHelp() {
 
 int RunCli(int argc, const char* const* argv, std::ostream& out_stream, std::ostream& err_stream) {
   // Started by mpirun: rank 0 alone prints (every rank meets the same usage and input errors, so each
-  // exits with the same code). Only validate shares its work out; the other commands run in one process.
+  // exits with the same code). Only validate and tune share their work out; the others run in one process.
   const MpiJob job;
   std::ostream silent(nullptr);
   std::ostream& out = job.rank() == 0 ? out_stream : silent;
@@ -98,12 +98,12 @@ int RunCli(int argc, const char* const* argv, std::ostream& out_stream, std::ost
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   try {
     if (!job.unusable().empty()) throw UsageError(job.unusable());
-    if (job.ranks() > 1 && command != "validate") {
-      throw UsageError("only validate runs over several MPI processes; found " + std::to_string(job.ranks()) +
+    if (job.ranks() > 1 && command != "validate" && command != "tune") {
+      throw UsageError("only validate and tune run over several MPI processes; found " + std::to_string(job.ranks()) +
                        " (run " + command + " without mpirun, or with -np 1)");
     }
     if (command == "simulate") return RunSimulate(rest, out, err);
-    if (command == "tune") return RunTune(rest, out, err);
+    if (command == "tune") return RunTune(rest, out, err, job);
     if (command == "identify") return RunIdentify(rest, out, err);
     if (command == "export") return RunExport(rest, out, err);
     if (command == "compare") return RunCompare(rest, out, err);

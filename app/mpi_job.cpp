@@ -100,6 +100,21 @@ std::vector<std::string> MpiJob::GatherToFirst(const std::string& mine) const {
   return Split(buffer, sizes, displacements);
 }
 
+std::vector<std::string> MpiJob::AllGather(const std::string& mine) const {
+  if (!initialised_) return {mine};
+  std::vector<int> displacements;
+  const std::vector<int> sizes = Sizes(mine, ranks_, displacements);
+  std::string buffer(static_cast<std::size_t>(displacements.back()) + static_cast<std::size_t>(sizes.back()), '\0');
+  MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), MPI_BYTE, buffer.data(), sizes.data(),
+                 displacements.data(), MPI_BYTE, MPI_COMM_WORLD);
+  return Split(buffer, sizes, displacements);
+}
+
+void MpiJob::Abort(int code) const {
+  if (initialised_) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
 #else  // built without MPI: always one process
 
 MpiJob::MpiJob() {
@@ -115,6 +130,8 @@ MpiJob::MpiJob() {
 MpiJob::~MpiJob() = default;
 
 std::vector<std::string> MpiJob::GatherToFirst(const std::string& mine) const { return {mine}; }
+std::vector<std::string> MpiJob::AllGather(const std::string& mine) const { return {mine}; }
+void MpiJob::Abort(int code) const { std::exit(code); }
 
 #endif
 

@@ -1,5 +1,6 @@
 // The processes of one `mpirun -np K quadtune …` job, as far as the commands need them: which one this
-// is, how many there are, byte strings gathered in rank order. MPI-free: app/mpi_job.cpp is
+// is, how many there are, byte strings gathered in rank order (to rank 0, or to every rank), ending the
+// whole job when one rank cannot go on with the others. MPI-free: app/mpi_job.cpp is
 // the only translation unit that includes mpi.h, and it has a one-process form when quadtune is built
 // without MPI (QUADTUNE_MPI=OFF, or no MPI found). MPI is initialised only when the process was started
 // by an MPI launcher (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE in the environment), so a plain
@@ -28,6 +29,11 @@ class MpiJob {
   /// Every rank passes its bytes; rank 0 gets all of them in rank order, the others an empty vector.
   /// Collective: every rank must call it. Throws std::runtime_error if the total exceeds 2 GiB.
   [[nodiscard]] std::vector<std::string> GatherToFirst(const std::string& mine) const;
+  /// Every rank passes its bytes and gets every rank's, in rank order. Collective, as GatherToFirst.
+  [[nodiscard]] std::vector<std::string> AllGather(const std::string& mine) const;
+  /// Ends every process of the job with exit code `code` (MPI_Abort; the launcher reports it): for a
+  /// rank that can no longer take part in what the others wait for. Alone, std::exit(code).
+  [[noreturn]] void Abort(int code) const;
 
  private:
   int rank_ = 0;

@@ -10,12 +10,15 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include <boost/program_options.hpp>
 #include <unistd.h>
 
 #include "app/command_line.hpp"
+#include "app/mpi_job.hpp"
 #include "app/progress_line.hpp"
+#include "app/rank_status.hpp"
 #include "io/checkpoint.hpp"
 #include "app/cli.hpp"
 #include "core/format.hpp"
@@ -37,6 +40,7 @@
 #include "firmware/parameters.hpp"
 #include "firmware/search_space.hpp"
 #include "optimize/tuner.hpp"
+#include "optimize/validation_wire.hpp"
 
 namespace po = boost::program_options;
 
@@ -308,7 +312,9 @@ void ApplyFirmware(const po::variables_map& vm, ProblemFile& file) {
   }
 }
 
-TuneRun ReadTuneRun(const po::variables_map& vm) {
+// `owns_out_dir`: this process writes the outputs (rank 0 of an MPI job; the others never look at the
+// folder, which rank 0 may already have filled).
+TuneRun ReadTuneRun(const po::variables_map& vm, bool owns_out_dir) {
   TuneRun run;
   run.resume = vm["resume"].as<bool>();
   if (run.resume && vm["force"].as<bool>()) {  // each means the other's opposite: say so rather than pick one
@@ -323,7 +329,7 @@ TuneRun ReadTuneRun(const po::variables_map& vm) {
   run.overrides = ApplyOverrides(vm, run.options);
   run.out_dir = vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
                                 : std::filesystem::path("out") / ("tune-" + run.file.problem.name);
-  CheckOutDir(run.out_dir, vm["force"].as<bool>(), run.resume);
+  if (owns_out_dir) CheckOutDir(run.out_dir, vm["force"].as<bool>(), run.resume);
   return run;
 }
 
@@ -341,8 +347,10 @@ std::string FirmwareFingerprint(const ProblemFile& file) {
          ShortestText(file.firmware_gyro_cutoff_hz);
 }
 
-// The checkpoint in the output folder (created), for the objective's parameters and these inputs.
-Checkpoint OpenCheckpoint(const TuneRun& run, const Objective& objective, const std::vector<ManifestFile>& inputs) {
+// The checkpoint in the output folder (created when `writes`), for the objective's parameters and these
+// inputs. Not `writes` (the ranks of an MPI job but rank 0): read when resuming, kept in memory.
+Checkpoint OpenCheckpoint(const TuneRun& run, const Objective& objective, const std::vector<ManifestFile>& inputs,
+                          bool writes) {
   std::vector<std::string> names;
   for (const ParameterInfo& p : objective.parameters()) names.push_back(p.name);
   // The cost of a point depends on these inputs and on the program, nothing else.
@@ -350,14 +358,14 @@ Checkpoint OpenCheckpoint(const TuneRun& run, const Objective& objective, const 
       Sha256Hex("quadtune " + QuadtuneVersion() + "\n" + inputs[0].sha256 + "\n" + inputs[1].sha256 + "\n" +
                 inputs[2].sha256 + FirmwareFingerprint(run.file));
   std::error_code ec;
-  std::filesystem::create_directories(run.out_dir, ec);
+  if (writes) std::filesystem::create_directories(run.out_dir, ec);
   if (ec) throw MakeInputError(run.out_dir, 0, "", "a folder we can create for the outputs", ec.message());
   return Checkpoint(run.out_dir / "checkpoint.csv", run.resume ? Checkpoint::Mode::kResume : Checkpoint::Mode::kCreate,
-                    fingerprint, names);
+                    fingerprint, names, writes);
 }
 
 void PrintProblem(std::ostream& text, std::ostream& err, const TuneRun& run, const Objective& objective,
-                  const Checkpoint& checkpoint) {
+                  const Checkpoint& checkpoint, int ranks) {
   const ProblemFile& file = run.file;
   const Problem& problem = file.problem;
   for (const std::string& note : file.notes) err << "note: " << note << "\n";
@@ -366,7 +374,8 @@ void PrintProblem(std::ostream& text, std::ostream& err, const TuneRun& run, con
        << "controller: " << FamilyName(problem.initial) << ", starting from " << file.gains_path.string() << "\n"
        << "search:     " << objective.dimension() << " parameters (+ " << problem.ties.size() << " tied), "
        << objective.runs_per_evaluation() << " runs per evaluation, " << StageText(run.options) << " evaluations, "
-       << run.options.threads << (run.options.threads == 1 ? " thread\n" : " threads\n");
+       << run.options.threads << (run.options.threads == 1 ? " thread" : " threads")
+       << (ranks > 1 ? " in each of " + std::to_string(ranks) + " MPI processes\n" : std::string("\n"));
   if (run.resume) {
     text << "resuming:   " << checkpoint.resumed() << " evaluations stored in " << checkpoint.path().string() << "\n";
   }
@@ -378,9 +387,10 @@ struct SearchOutcome {
   bool interrupted = false;     // by Ctrl-C (or a checkpoint that could not be written)
 };
 
-// The search, every evaluation checkpointed, with the progress line and Ctrl-C.
+// The search, every evaluation checkpointed, with the progress line and Ctrl-C. `stop` ends it: the
+// signal handler's flag, or over MPI the flag all ranks agreed on (TuneOverRanks).
 SearchOutcome RunSearch(const Objective& objective, TunerOptions options, Checkpoint& checkpoint, bool show_progress,
-                        std::ostream& err) {
+                        std::ostream& err, const std::atomic<bool>& stop) {
   std::optional<InputError> record_error;
   options.cached = [&](const Eigen::VectorXd& x) { return checkpoint.Find(x); };
   options.record = [&](const Eigen::VectorXd& x, const StoredEvaluation& result) {
@@ -394,7 +404,7 @@ SearchOutcome RunSearch(const Objective& objective, TunerOptions options, Checkp
   };
   SearchProgressLine progress(err, show_progress, options);
   options.progress = [&](const TuneProgress& p) { progress.Update(p, g_stop_requested.load()); };
-  options.stop = &g_stop_requested;
+  options.stop = &stop;
   SearchOutcome outcome;
   outcome.resumed_evaluations = checkpoint.resumed();
   {
@@ -703,6 +713,84 @@ int Conclude(std::ostream& err, const TuneRun& run, const SearchOutcome& search,
   return kExitOk;
 }
 
+// ---- over MPI: every rank runs the same search, each flying its share of every evaluation ----
+
+// What the search works on: read and checked, the checkpoint open.
+struct Prepared {
+  TuneRun run;
+  Objective objective;
+  std::vector<ManifestFile> inputs;
+  Checkpoint checkpoint;
+};
+
+std::unique_ptr<Prepared> Prepare(const po::variables_map& vm, const MpiJob& job) {
+  TuneRun run = ReadTuneRun(vm, job.rank() == 0);
+  if (job.ranks() > 1) {
+    // NLopt checks a time limit on each process's own clock: the ranks could stop at different evaluations.
+    for (const auto& [name, stage, on] : {std::tuple("global", &run.options.global, run.options.run_global),
+                                          std::tuple("local", &run.options.local, run.options.run_local)}) {
+      if (on && stage->max_time_s > 0.0) {
+        throw MakeInputError(run.file.path, 0, std::string("optimizer.") + name + ".max_time_s",
+                             "no time limit in a tune over several MPI processes (each would stop on its own clock)",
+                             ShortestText(stage->max_time_s));
+      }
+    }
+  }
+  Objective objective(run.file.problem);  // the problem was validated by the loader
+  std::vector<ManifestFile> inputs = InputFiles(run.file);
+  Checkpoint checkpoint = OpenCheckpoint(run, objective, inputs, job.rank() == 0);
+  return std::make_unique<Prepared>(
+      Prepared{std::move(run), std::move(objective), std::move(inputs), std::move(checkpoint)});
+}
+
+// Prepare on every rank, then one gather in which every rank takes part whatever happened to it: an error
+// on any rank is thrown on every rank as one process would have thrown it (printed once, by rank 0), and
+// the ranks resuming must have read the same checkpoint rows, or the searches would part.
+std::unique_ptr<Prepared> PrepareOnEveryRank(const po::variables_map& vm, const MpiJob& job) {
+  std::unique_ptr<Prepared> prepared;
+  std::string mine;
+  try {
+    prepared = Prepare(vm, job);
+    mine = RankResult(prepared->checkpoint.resumed_sha256());
+  } catch (...) {
+    mine = RankFailure(std::current_exception());
+  }
+  const std::vector<std::string> rows = ResultsOrFirstFailure(job.AllGather(mine));
+  for (std::size_t rank = 1; rank < rows.size(); ++rank) {
+    if (rows[rank] != rows[0]) {
+      throw MakeInputError(prepared->checkpoint.path(), 0, "",
+                           "the same checkpoint rows on every MPI rank (one file all ranks read)",
+                           "other rows on rank " + std::to_string(rank) + " (a copy per node that differs?)");
+    }
+  }
+  return prepared;
+}
+
+// The exchange of each evaluation (Objective::set_sharing): every rank's share in one all-gather, with
+// each rank's stop request (a signal, or a checkpoint it could not write) in the same message, so that
+// every rank sees the same requests after the same evaluation and the searches stop together.
+ShareExchange ShareOverRanks(const MpiJob& job, std::atomic<bool>& agreed_stop, std::ostream& err) {
+  return [&job, &agreed_stop, &err](const EvaluationShare& mine) {
+    std::vector<EvaluationShare> all;
+    try {
+      const std::string stop = {g_stop_requested.load() ? '1' : '0', static_cast<char>(g_stop_signal.load())};
+      for (const std::string& bytes : job.AllGather(stop + EncodeEvaluationShare(mine))) {
+        if (bytes.size() < 2) throw std::runtime_error("a rank's share of an evaluation is cut short");
+        if (bytes[0] == '1') agreed_stop.store(true);
+        if (bytes[1] != 0 && g_stop_signal.load() == 0) g_stop_signal.store(static_cast<unsigned char>(bytes[1]));
+        all.push_back(DecodeEvaluationShare(std::string_view(bytes).substr(2)));
+      }
+    } catch (const std::exception& e) {
+      // Every rank gathered the same bytes and meets the same error: none can go on with the others.
+      err << "quadtune tune: error: the ranks' shares of an evaluation do not decode (" << e.what()
+          << "): the MPI job is ended\n";
+      err.flush();
+      job.Abort(kExitBadInput);
+    }
+    return all;
+  };
+}
+
 }  // namespace
 
 std::string TuneHelp() {
@@ -735,6 +823,12 @@ std::string TuneHelp() {
        "for SIGTERM) and --resume continues it; the same signal a second time quits at once.\n"
        "After the search the tuned gains fly every scenario on every airframe of the problem; a divergence is\n"
        "reported and exits 3.\n\n"
+       "Over MPI (a build with MPI): mpirun -np P quadtune tune ... runs the same search in P processes, each\n"
+       "flying its share of the runs (and margin loops) of every evaluation with --threads threads; one\n"
+       "all-gather per evaluation brings the others' results, so every process has the same cost to the bit.\n"
+       "Rank 0 alone prints, checkpoints and writes: the same gains.yaml and summary.json as one process. It pays\n"
+       "when an evaluation has many runs (a spread of airframes); a stage time limit is refused (as root add\n"
+       "--allow-run-as-root; docs/validation.md section 7).\n\n"
        "Exit codes: 0 ok; 1 bad input (one line on stderr naming FILE:LINE); 2 usage (bad command line);\n"
        "3 the tuned gains diverge in a scenario of the problem (outputs written); 130 interrupted by Ctrl-C, 143 by\n"
        "SIGTERM (outputs written).\n\n"
@@ -746,7 +840,7 @@ std::string TuneHelp() {
   return h.str();
 }
 
-int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const MpiJob& job) {
   const std::optional<po::variables_map> parsed = ParseCommandLine(args, Options(), TuneHelp(), out);
   if (!parsed) return kExitOk;  // --help
   const po::variables_map& vm = *parsed;
@@ -754,16 +848,22 @@ int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::ostringstream discarded;
   std::ostream& text = quiet ? discarded : (json ? err : out);
 
-  const TuneRun run = ReadTuneRun(vm);
-  const Objective objective(run.file.problem);  // the problem was validated by the loader
-  std::vector<ManifestFile> inputs = InputFiles(run.file);
-  Checkpoint checkpoint = OpenCheckpoint(run, objective, inputs);
-  PrintProblem(text, err, run, objective, checkpoint);
+  std::unique_ptr<Prepared> prepared = job.ranks() > 1 ? PrepareOnEveryRank(vm, job) : Prepare(vm, job);
+  const TuneRun& run = prepared->run;
+  Objective& objective = prepared->objective;
+  Checkpoint& checkpoint = prepared->checkpoint;
+  PrintProblem(text, err, run, objective, checkpoint, job.ranks());
 
   const bool interactive = !quiet && ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
-  const SearchOutcome search = RunSearch(objective, run.options, checkpoint, interactive, err);
+  std::atomic<bool> agreed_stop{false};
+  if (job.ranks() > 1) objective.set_sharing(job.rank(), job.ranks(), ShareOverRanks(job, agreed_stop, err));
+  const SearchOutcome search =
+      RunSearch(objective, run.options, checkpoint, interactive, err, job.ranks() > 1 ? agreed_stop : g_stop_requested);
+  // The search is over on every rank; rank 0 alone checks the result and writes it, with no rank waiting.
+  objective.set_sharing(0, 1, {});
+  if (job.rank() != 0) return kExitOk;
   CheckedResult result = CheckResult(run, objective, search);
-  Manifest manifest = MakeManifest(args, vm, run, std::move(inputs), search);
+  Manifest manifest = MakeManifest(args, vm, run, std::move(prepared->inputs), search);
   const WrittenOutputs written = WriteOutputs(run, search, result, std::move(manifest));
   PrintReport(text, err, run, objective, search, result.report, written);
   if (json) out << written.summary_json;

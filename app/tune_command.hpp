@@ -12,10 +12,13 @@ namespace quadtune::app {
 inline constexpr int kExitInterrupted = 130;  ///< stopped by SIGINT (Ctrl-C): 128 + 2
 inline constexpr int kExitTerminated = 143;   ///< stopped by SIGTERM: 128 + 15, the best result written too
 
-/// The options after "tune". Returns kExitOk, kExitDiverged (the tuned gains diverge in a scenario of
+class MpiJob;
+
+/// The options after "tune", in every process of `job` (mpirun -np K: each rank runs the same search and
+/// flies its share of every evaluation; rank 0 alone prints and writes). Returns kExitOk, kExitDiverged (the tuned gains diverge in a scenario of
 /// the problem; the outputs are still written), kExitInterrupted or kExitTerminated; throws UsageError for a bad command
 /// line and InputError for a bad file.
-int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const MpiJob& job);
 
 /// The text of `quadtune tune --help`.
 std::string TuneHelp();

@@ -11,6 +11,7 @@
 
 #include "app/cli.hpp"
 #include "app/command_line.hpp"
+#include "app/rank_status.hpp"
 #include "core/format.hpp"
 #include "io/gains_file.hpp"
 #include "io/input_error.hpp"
@@ -296,13 +297,9 @@ ValidationOptions BlockOf(const ValidationOptions& o, int rank, int ranks) {
   return block;
 }
 
-// What a rank sends rank 0: a status byte, then its encoded cases or the message of its error.
-constexpr char kCasesFollow = 'C', kInputErrorFollows = 'I', kErrorFollows = 'E';
-
 // Each rank flies its block; rank 0 gathers the blocks in rank order and returns the whole result (the
 // others an empty one). An error on any rank is rethrown by rank 0 as the same exception type and
-// message one process would have thrown (the first in rank order); the other ranks never wait for a
-// rank that failed, since every rank takes part in the one gather whatever happened to it.
+// message one process would have thrown (the first in rank order; app/rank_status.hpp).
 ValidationResult ValidateOverRanks(const MpiJob& job, const Problem& problem, const ControllerParams& gains,
                                    const ValidationOptions& o, const std::string& gains_name) {
   const auto start = std::chrono::steady_clock::now();
@@ -316,21 +313,18 @@ ValidationResult ValidateOverRanks(const MpiJob& job, const Problem& problem, co
       quantity_names = std::move(flown.quantity_names);
       cases = std::move(flown.cases);
     }
-    mine = kCasesFollow + EncodeValidationCases(cases);
+    mine = RankResult(EncodeValidationCases(cases));
   } catch (const std::invalid_argument& e) {
-    mine = kInputErrorFollows + gains_name + ": " + e.what();
-  } catch (const std::exception& e) {
-    mine = kErrorFollows + std::string(e.what());
+    mine = RankFailure(std::make_exception_ptr(InputError(gains_name + ": " + e.what())));
+  } catch (...) {
+    mine = RankFailure(std::current_exception());
   }
   const std::vector<std::string> blocks = job.GatherToFirst(mine);
   if (job.rank() != 0) return {};
   std::vector<ValidationCase> cases;
   cases.reserve(static_cast<std::size_t>(o.samples));
-  for (const std::string& b : blocks) {
-    const std::string body = b.substr(1);
-    if (b.front() == kInputErrorFollows) throw InputError(body);
-    if (b.front() == kErrorFollows) throw std::runtime_error(body);
-    for (ValidationCase& c : DecodeValidationCases(body)) cases.push_back(std::move(c));
+  for (const std::string& b : ResultsOrFirstFailure(blocks)) {
+    for (ValidationCase& c : DecodeValidationCases(b)) cases.push_back(std::move(c));
   }
   ValidationResult result = SummarizeValidation(std::move(quantity_names), std::move(cases));
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

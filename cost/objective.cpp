@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numeric>
 #include <optional>
 #include <span>
@@ -204,7 +205,16 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
   std::vector<RunCost> runs(run_count);
   // The margin loops are measured first: the position loops' dwells are the longest tasks.
   const std::size_t margin_loops = problem_.limits.HasMarginLimits() ? problem_.limits.margin_loops.size() : 0;
-  std::vector<LoopMargins> margins(margin_loops);
+  std::vector<double> violations(margin_loops);
+  // This process's work items (set_sharing): item i of the margin loops, then the runs longest first, is
+  // part i mod parts's; alone, all of them.
+  const bool shared = parts_ > 1 && exchange_;
+  const std::size_t parts = shared ? static_cast<std::size_t>(parts_) : 1, items = margin_loops + run_order_.size();
+  std::vector<std::size_t> my_loops, my_runs;
+  for (std::size_t i = shared ? static_cast<std::size_t>(part_) : 0; i < items; i += parts) {
+    if (i < margin_loops) my_loops.push_back(i);
+    else my_runs.push_back(run_order_[i - margin_loops]);
+  }
   // Work items: the margin loops, then the runs (longest first) one by one, or kLanes at a time as SIMD
   // lanes where the controller has a lane form (the same figures to the bit, faster).
   const ControllerParams* p = params ? &*params : nullptr;
@@ -212,23 +222,42 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
   // with one thread from two runs on, with T threads once there are more runs than T − 1 full batches
   // (fewer runs fly faster one by one on the threads).
   const std::size_t lane_threads = static_cast<std::size_t>(std::max(threads, 1));
-  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p) && run_order_.size() >= 2 &&
-                     run_order_.size() > static_cast<std::size_t>(kLanes) * (lane_threads - 1);
+  const bool lanes = use_lanes_ && p != nullptr && CanRunInLanes(*p) && my_runs.size() >= 2 &&
+                     my_runs.size() > static_cast<std::size_t>(kLanes) * (lane_threads - 1);
   const std::size_t width = lanes ? static_cast<std::size_t>(kLanes) : 1;
-  const std::size_t batches = (run_order_.size() + width - 1) / width;
-  ForEachInParallel(margin_loops + batches, threads, [&](std::size_t i) {
-    if (i < margin_loops) {
-      margins[i] = EstimateMargins(p, problem_.limits.margin_loops[i]);
+  const std::size_t batches = (my_runs.size() + width - 1) / width;
+  ForEachInParallel(my_loops.size() + batches, threads, [&](std::size_t i) {
+    if (i < my_loops.size()) {
+      const std::size_t loop = my_loops[i];
+      violations[loop] = MarginViolationOf(EstimateMargins(p, problem_.limits.margin_loops[loop]), margin_check_);
       return;
     }
-    const std::size_t first = (i - margin_loops) * width;
-    const std::span<const std::size_t> batch(run_order_.data() + first, std::min(width, run_order_.size() - first));
+    const std::size_t first = (i - my_loops.size()) * width;
+    const std::span<const std::size_t> batch(my_runs.data() + first, std::min(width, my_runs.size() - first));
     if (lanes) {
       FlyInLanes(*p, batch, runs);
     } else {
       runs[batch[0]] = Fly(p, batch[0] / plants_.size(), batch[0] % plants_.size());
     }
   });
+  if (shared) {  // every part's results, item i the next of part i mod parts's
+    EvaluationShare mine;
+    for (const std::size_t loop : my_loops) mine.margin_violations.push_back(violations[loop]);
+    for (const std::size_t run : my_runs) mine.runs.push_back(runs[run]);
+    const std::vector<EvaluationShare> all = exchange_(mine);
+    if (all.size() != parts) std::terminate();
+    std::vector<std::size_t> next_loop(parts, 0), next_run(parts, 0);
+    for (std::size_t i = 0; i < items; ++i) {
+      const EvaluationShare& share = all[i % parts];
+      std::size_t& next = i < margin_loops ? next_loop[i % parts] : next_run[i % parts];
+      if (next >= (i < margin_loops ? share.margin_violations.size() : share.runs.size())) std::terminate();
+      if (i < margin_loops) violations[i] = share.margin_violations[next++];
+      else runs[run_order_[i - margin_loops]] = share.runs[next++];
+    }
+    for (std::size_t k = 0; k < parts; ++k) {
+      if (next_loop[k] != all[k].margin_violations.size() || next_run[k] != all[k].runs.size()) std::terminate();
+    }
+  }
 
   // Fixed-order reduction: the same sum for any thread count.
   Evaluation e;
@@ -244,9 +273,9 @@ Evaluation Objective::EvaluateDetailed(const Eigen::VectorXd& x, int threads) co
     e.cost += sum / static_cast<double>(plants_.size());
   }
   e.runs = std::move(runs);
-  if (!margins.empty()) {
+  if (!violations.empty()) {
     double violation = -INFINITY;
-    for (const LoopMargins& m : margins) violation = std::max(violation, MarginViolationOf(m, margin_check_));
+    for (const double v : violations) violation = std::max(violation, v);
     e.constraints.push_back(violation);
     if (violation > 0.0) e.cost += 100.0 * violation;
   }

@@ -20,6 +20,7 @@
 // estimate: `quadtune tune` re-checks the final gains with the full sweep.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -54,6 +55,17 @@ struct Evaluation {
 /// Index of the margin constraint in Evaluation::constraints.
 inline constexpr int kMarginConstraint = 2;
 
+/// What one process computed of an evaluation shared out over several (`mpirun … quadtune tune`): the
+/// results of its work items, in item order (Objective::set_sharing says which items are whose).
+struct EvaluationShare {
+  std::vector<double> margin_violations{};  ///< MarginViolationOf of each of its margin loops
+  std::vector<RunCost> runs{};              ///< each of its runs
+};
+
+/// Every part passes its own share and gets every part's, in part order (its own included). Called by
+/// each part once per evaluation, from the thread that evaluates; each part must get the same shares.
+using ShareExchange = std::function<std::vector<EvaluationShare>(const EvaluationShare& mine)>;
+
 class Objective {
  public:
   /// Validates the problem (throws std::invalid_argument for a bad one).
@@ -84,6 +96,15 @@ class Objective {
   /// paper thrust form) as SIMD lanes, kLanes at a time (on by default; the results are the same to the
   /// bit either way). They do when that is faster: from 2 runs on 1 thread, from kLanes·(T − 1) + 1 on T.
   void set_use_lanes(bool on) { use_lanes_ = on; }
+  /// Shares every evaluation out over `parts` processes, of which this is `part`: the work items (the
+  /// margin loops, then the runs longest first) go round in turn, item i to part i mod parts, so each part
+  /// gets long and short ones alike; each part computes its own (in lanes and threads as alone), `exchange`
+  /// brings the others' and every part takes the same fixed-order sum: the same cost, to the bit, as one
+  /// process, on every part. parts = 1 (or no exchange) is one process. An exchange that returns shares of
+  /// another shape than the parts computed ends the process (std::terminate: the parts cannot agree).
+  void set_sharing(int part, int parts, ShareExchange exchange) {
+    part_ = part, parts_ = parts, exchange_ = std::move(exchange);
+  }
   /// The cost of the scenario figures of one run (exposed for reports and tests).
   [[nodiscard]] static double RunCostOf(const Scenario& scenario, const ScenarioFigures& figures,
                                         const HardLimits& limits);
@@ -107,6 +128,8 @@ class Objective {
   Eigen::VectorXd full_initial_;
   std::vector<std::size_t> run_order_;     // the runs (term × spread + plant), longest scenario first
   bool use_lanes_ = true;
+  int part_ = 0, parts_ = 1;
+  ShareExchange exchange_{};
   MarginOptions margin_options_;
   MarginLimits margin_check_;
 };

@@ -7,6 +7,7 @@
 
 #include "io/input_error.hpp"
 #include "io/number_text.hpp"
+#include "io/sha256.hpp"
 
 namespace quadtune {
 namespace {
@@ -43,8 +44,8 @@ std::string CheckpointFirstLine(const std::string& fingerprint) {
 }
 
 Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string& fingerprint,
-                       const std::vector<std::string>& names)
-    : path_(std::move(path)) {
+                       const std::vector<std::string>& names, bool writes)
+    : path_(std::move(path)), writes_(writes) {
   const std::string first = CheckpointFirstLine(fingerprint), header = Header(names);
   if (mode == Mode::kResume) {
     std::error_code ec;
@@ -79,6 +80,7 @@ Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string&
     }
     std::streamoff complete = in.tellg();  // end of the last complete row
     const std::size_t n = names.size();
+    std::string rows;
     for (int number = 3; std::getline(in, line); ++number) {
       if (in.eof()) break;  // no newline after it: a row cut short by a kill
       const std::vector<std::string> cells = SplitCommas(line);
@@ -116,13 +118,17 @@ Checkpoint::Checkpoint(std::filesystem::path path, Mode mode, const std::string&
       }
       stored_[x] = stored;
       ++resumed_;
+      rows += line + "\n";
       complete = in.tellg();
     }
     in.close();
+    resumed_sha256_ = Sha256Hex(rows);
+    if (!writes_) return;
     std::filesystem::resize_file(path_, static_cast<std::uintmax_t>(complete), ec);
     if (ec) throw MakeInputError(path_, 0, "", "a checkpoint we can write to", ec.message());
     out_.open(path_, std::ios::binary | std::ios::app);
   } else {
+    if (!writes_) return;
     out_.open(path_, std::ios::binary | std::ios::trunc);
     out_ << first << "\n" << header << "\n";
     out_.flush();
@@ -138,13 +144,15 @@ std::optional<StoredEvaluation> Checkpoint::Find(const Eigen::VectorXd& x) const
 }
 
 void Checkpoint::Record(const Eigen::VectorXd& x, const StoredEvaluation& result) {
-  std::string row;
-  for (Eigen::Index i = 0; i < x.size(); ++i) row += NumberText(x[i]) + ",";
-  row += NumberText(result.cost);
-  for (const double g : result.constraints) row += "," + NumberText(g);
-  out_ << row << "\n";
-  out_.flush();
-  if (!out_) throw MakeInputError(path_, 0, "", "a complete write of the checkpoint", "a write error (disk full?)");
+  if (writes_) {
+    std::string row;
+    for (Eigen::Index i = 0; i < x.size(); ++i) row += NumberText(x[i]) + ",";
+    row += NumberText(result.cost);
+    for (const double g : result.constraints) row += "," + NumberText(g);
+    out_ << row << "\n";
+    out_.flush();
+    if (!out_) throw MakeInputError(path_, 0, "", "a complete write of the checkpoint", "a write error (disk full?)");
+  }
   stored_[std::vector<double>(x.data(), x.data() + x.size())] = result;
 }
 

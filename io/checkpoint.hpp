@@ -28,8 +28,10 @@ class Checkpoint {
   /// whose rows hold only what an evaluation writes (finite parameters and cost; constraint values
   /// finite or -inf: else InputError naming FILE:LINE:COLUMN); an incomplete last row (a run killed
   /// mid-write) is dropped. Then new evaluations are appended.
+  /// `writes` false: the file is read (kResume) but never created, cut or written; Record keeps the
+  /// evaluations in memory only (the ranks of an MPI tune but rank 0, which alone writes the file).
   Checkpoint(std::filesystem::path path, Mode mode, const std::string& fingerprint,
-             const std::vector<std::string>& parameter_names);
+             const std::vector<std::string>& parameter_names, bool writes = true);
 
   /// The stored result for exactly this point, if any.
   [[nodiscard]] std::optional<StoredEvaluation> Find(const Eigen::VectorXd& x) const;
@@ -37,6 +39,8 @@ class Checkpoint {
   void Record(const Eigen::VectorXd& x, const StoredEvaluation& result);
   /// Evaluations read from the file when resuming.
   [[nodiscard]] int resumed() const { return resumed_; }
+  /// SHA-256 of the rows read when resuming (what the ranks of an MPI tune compare to agree).
+  [[nodiscard]] const std::string& resumed_sha256() const { return resumed_sha256_; }
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
 
  private:
@@ -44,6 +48,8 @@ class Checkpoint {
   std::ofstream out_;
   std::map<std::vector<double>, StoredEvaluation> stored_;
   int resumed_ = 0;
+  bool writes_ = true;
+  std::string resumed_sha256_;
 };
 
 /// The first line of a checkpoint for `fingerprint`.

@@ -11,6 +11,7 @@ namespace {
 // mismatch must fail loudly rather than shift every field.
 constexpr std::uint32_t kMagic = 0x51564331;  // "QVC1"
 constexpr std::uint32_t kVersion = 2;  // 2: quantities as a list, the margins per case
+constexpr std::uint32_t kShareMagic = 0x51455331;  // "QES1": an evaluation share, version 1
 
 class Writer {
  public:
@@ -51,20 +52,20 @@ class Reader {
   int I32() { return static_cast<int>(U32()); }
   bool Bool() {
     const char c = Next(1)[0];
-    if (c != '\0' && c != '\1') throw std::runtime_error("validation cases: a flag byte that is neither 0 nor 1");
+    if (c != '\0' && c != '\1') throw std::runtime_error("wire message: a flag byte that is neither 0 nor 1");
     return c == '\1';
   }
   double Double() { return std::bit_cast<double>(U64()); }
   std::string String() {
     const std::uint64_t n = U64();
-    if (n > bytes_.size() - at_) throw std::runtime_error("validation cases: a text longer than the message");
+    if (n > bytes_.size() - at_) throw std::runtime_error("wire message: a text longer than the message");
     return std::string(Next(static_cast<std::size_t>(n)));
   }
   [[nodiscard]] std::size_t left() const { return bytes_.size() - at_; }
 
  private:
   std::string_view Next(std::size_t n) {
-    if (n > bytes_.size() - at_) throw std::runtime_error("validation cases: the message ends early");
+    if (n > bytes_.size() - at_) throw std::runtime_error("wire message: the message ends early");
     const std::string_view part = bytes_.substr(at_, n);
     at_ += n;
     return part;
@@ -113,6 +114,8 @@ void Get(Reader& r, RunCost& c) {
   c.diverged = r.Bool();
 }
 
+constexpr std::size_t kRunCostBytes = 8 + 4 + 3 * 8 + 1;  // the smallest: an empty scenario name
+
 // A vector: its length, then each element.
 template <class T>
 void PutAll(Writer& w, const std::vector<T>& items) {
@@ -122,7 +125,7 @@ void PutAll(Writer& w, const std::vector<T>& items) {
 template <class T>
 void GetAll(Reader& r, std::vector<T>& items, std::size_t smallest_item_bytes) {
   const std::uint64_t n = r.U64();
-  if (n > r.left() / smallest_item_bytes) throw std::runtime_error("validation cases: more items than the message holds");
+  if (n > r.left() / smallest_item_bytes) throw std::runtime_error("wire message: more items than the message holds");
   items.resize(static_cast<std::size_t>(n));
   for (T& item : items) Get(r, item);
 }
@@ -139,7 +142,7 @@ void Put(Writer& w, const ValidationCase& c) {
 void Get(Reader& r, ValidationCase& c) {
   c.sample = r.I32();
   GetAll(r, c.quantities, 8);
-  GetAll(r, c.runs, 8 + 4 + 3 * 8 + 1);
+  GetAll(r, c.runs, kRunCostBytes);
   GetAll(r, c.margins, 4 + 4 + 1 + 3 * 8);
   c.cost = r.Double();
   c.failed = r.Bool();
@@ -165,6 +168,24 @@ std::vector<ValidationCase> DecodeValidationCases(std::string_view bytes) {
   GetAll(r, cases, 4 + 8 + 8 + 8 + 8 + 1 + 8);  // an empty case: sample, three lengths, cost, flag, why
   if (r.left() != 0) throw std::runtime_error("validation cases: bytes left after the last case");
   return cases;
+}
+
+std::string EncodeEvaluationShare(const EvaluationShare& share) {
+  Writer w;
+  w.U32(kShareMagic);
+  PutAll(w, share.margin_violations);
+  PutAll(w, share.runs);
+  return w.Take();
+}
+
+EvaluationShare DecodeEvaluationShare(std::string_view bytes) {
+  Reader r(bytes);
+  if (r.U32() != kShareMagic) throw std::runtime_error("evaluation share: not a message of this version of quadtune");
+  EvaluationShare share;
+  GetAll(r, share.margin_violations, 8);
+  GetAll(r, share.runs, kRunCostBytes);
+  if (r.left() != 0) throw std::runtime_error("evaluation share: bytes left after the last run");
+  return share;
 }
 
 }  // namespace quadtune

@@ -53,8 +53,9 @@ endif()
 # The fuzz targets: libFuzzer binaries with QUADTUNE_FUZZ, else their regression corpus replayed in ctest.
 add_subdirectory(fuzz)
 
-# tests/app/validate_mpi_test.cpp runs the built quadtune under mpirun (skipped without MPI or mpirun);
-# the definitions are on that one file, so that a change of MPI rebuilds it alone.
+# tests/app/validate_mpi_test.cpp and tune_mpi_test.cpp run the built quadtune under mpirun (skipped
+# without MPI or mpirun) through tests/app/mpirun_test_util.cpp; the definitions are on that one file, so
+# that a change of MPI rebuilds it alone.
 if(TARGET quadtune)
   add_dependencies(quadtune_tests quadtune)
   if(QUADTUNE_HAVE_MPI)
@@ -62,6 +63,6 @@ if(TARGET quadtune)
   else()
     set(QUADTUNE_TEST_HAVE_MPI 0)
   endif()
-  set_source_files_properties(app/validate_mpi_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  set_source_files_properties(app/mpirun_test_util.cpp PROPERTIES COMPILE_DEFINITIONS
     "QUADTUNE_BINARY=\"$<TARGET_FILE:quadtune>\";QUADTUNE_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\";QUADTUNE_HAVE_MPI=${QUADTUNE_TEST_HAVE_MPI}")
 endif()
