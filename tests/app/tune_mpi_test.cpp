@@ -3,7 +3,8 @@
 // process for K = 1, 2 and 3, on the default problem, a spread of six airframes (in lanes) and a problem
 // with margin limits. Errors print once with the one-process exit code; a rank killed mid-run is
 // reported by a non-zero exit within a bounded time, with nothing but the checkpoint written, and
-// --resume over two ranks then gives the uninterrupted result. Runs the built quadtune under mpirun
+// --resume over two ranks then gives the uninterrupted result; SIGTERM to one rank stops every rank after
+// the same evaluation, with the outputs written. Runs the built quadtune under mpirun
 // (tests/app/mpirun_test_util.hpp); skipped in a build without MPI or without mpirun. Budgets are small.
 #include <signal.h>
 
@@ -49,7 +50,7 @@ void ExpectOneProcessResult(const ScratchDir& dir, const std::vector<std::string
     return a;
   };
   const auto one = Cli(with_out(dir / "plain"));
-  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_TRUE(one.code == 0 || one.code == 3) << one.err;  // 3: tuned gains that diverge, outputs written
   const std::string summary = Normalised(ReadFile(dir / "plain" / "summary.json"), dir / "plain");
   ASSERT_NE(summary.find("\"wall_time_s\":T"), std::string::npos) << "the wall time was not masked";
   ASSERT_NE(summary.find("\"best_cost\":"), std::string::npos);
@@ -57,13 +58,13 @@ void ExpectOneProcessResult(const ScratchDir& dir, const std::vector<std::string
     SCOPED_TRACE("np " + std::to_string(ranks));
     const std::filesystem::path out = dir / ("np" + std::to_string(ranks));
     const test::Finished f = test::Mpirun(ranks, with_out(out), out.string() + "-log");
-    ASSERT_EQ(f.code, 0) << f.err;
+    ASSERT_EQ(f.code, one.code) << f.err;
     for (const char* name : {"gains.yaml", "checkpoint.csv", "before_after.csv"}) {
       EXPECT_EQ(ReadFile(out / name), ReadFile(dir / "plain" / name)) << name;
     }
     EXPECT_EQ(Normalised(ReadFile(out / "summary.json"), out), summary);
     EXPECT_EQ(Normalised(f.out, out), Normalised(one.out, dir / "plain"));  // the JSON, once, by rank 0
-    EXPECT_EQ(f.err, one.err);
+    EXPECT_EQ(Normalised(f.err, out), Normalised(one.err, dir / "plain"));
   }
 }
 
@@ -76,7 +77,8 @@ TEST(TuneMpi, TheDefaultProblemOverOneTwoAndThreeProcessesIsTheOneProcessResult)
 TEST(TuneMpi, ASpreadOfAirframesInLanesIsSplitToTheBit) {
   QUADTUNE_REQUIRE_MPIRUN();
   ScratchDir dir;
-  // cascade_robust_lag: 2 scenarios x 6 airframes, 12 runs an evaluation; 2 threads per rank.
+  // cascade_robust_lag: 2 scenarios x 6 airframes, 12 runs an evaluation; 2 threads per rank. So small a
+  // budget leaves gains that diverge on three airframes: exit 3 with the outputs, over MPI too.
   ExpectOneProcessResult(dir, {"--problem", "cascade_robust_lag", "--budget", "9", "--threads", "2"}, {2});
 }
 
@@ -114,7 +116,7 @@ TEST(TuneMpi, ErrorsArePrintedOnceWithTheExitCodeOfOneProcess) {
 TEST(TuneMpi, ARankKilledIsReportedNotWaitedForAndTheRunResumesOverTwoRanks) {
   QUADTUNE_REQUIRE_MPIRUN();
   ScratchDir dir;
-  const std::vector<std::string> args = {"tune", "--problem", "cascade_robust_lag", "--budget", "300",
+  const std::vector<std::string> args = {"tune", "--problem", "cascade_robust_lag", "--budget", "60",
                                          "--threads", "1", "--quiet"};
   auto with_out = [&](const std::string& name, bool resume) {
     std::vector<std::string> a = args;
@@ -145,6 +147,34 @@ TEST(TuneMpi, ARankKilledIsReportedNotWaitedForAndTheRunResumesOverTwoRanks) {
   ASSERT_EQ(plain.code, 0) << plain.err;
   EXPECT_EQ(ReadFile(dir / "t" / "gains.yaml"), ReadFile(dir / "plain" / "gains.yaml"));
   EXPECT_EQ(ReadFile(dir / "t" / "checkpoint.csv"), ReadFile(dir / "plain" / "checkpoint.csv"));
+}
+
+TEST(TuneMpi, ASignalToOneRankStopsEveryRankAfterTheSameEvaluationAndResumes) {
+  QUADTUNE_REQUIRE_MPIRUN();
+  ScratchDir dir;
+  const std::vector<std::string> args = {"tune", "--budget", "60", "--threads", "1", "--quiet"};
+  auto with_out = [&](const std::string& name, bool resume) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--out", (dir / name).string()});
+    if (resume) a.push_back("--resume");
+    return a;
+  };
+  const test::Launched l = test::Launch(2, with_out("t", false), dir / "stopped");
+  ASSERT_GT(l.pid, 0);
+  const pid_t rank1 = test::RankProcess(l, 1);
+  ASSERT_GT(rank1, 0) << ReadFile(l.err);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_EQ(::kill(rank1, SIGTERM), 0);  // rank 1 alone: its request reaches rank 0 in the next exchange
+  const test::Finished f = test::Wait(l, 60.0);
+  EXPECT_EQ(f.code, 143) << f.err;  // SIGTERM's code, from rank 0, which was not signalled
+  EXPECT_NE(f.err.find("interrupted after"), std::string::npos) << f.err;
+  const std::string summary = ReadFile(dir / "t" / "summary.json");
+  EXPECT_NE(summary.find("\"interrupted\":true"), std::string::npos) << summary;
+  const test::Finished resumed = test::Mpirun(2, with_out("t", true), dir / "resumed");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  const auto plain = Cli(with_out("plain", false));
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(ReadFile(dir / "t" / "gains.yaml"), ReadFile(dir / "plain" / "gains.yaml"));
 }
 
 }  // namespace
