@@ -1,5 +1,7 @@
 #include "app/mpi_job.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <climits>
 #include <cstdint>
@@ -35,6 +37,17 @@ int LauncherSize() {
 }
 
 }  // namespace
+
+std::string MpiJob::BindingNote(int threads) const {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (LauncherSize() == 0 || threads <= 1 || ::sched_getaffinity(0, sizeof allowed, &allowed) != 0) return "";
+  const int cpus = CPU_COUNT(&allowed);
+  if (cpus >= threads) return "";
+  return "note: the launcher bound this process to " + std::to_string(cpus) + (cpus == 1 ? " CPU" : " CPUs") +
+         ", fewer than its " + std::to_string(threads) + " threads, which take turns on it (OpenMPI's mpirun binds " +
+         "each rank to a core: add --bind-to none, or --map-by slot:PE=" + std::to_string(threads) + ")";
+}
 
 #if QUADTUNE_HAVE_MPI
 

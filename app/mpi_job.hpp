@@ -26,6 +26,10 @@ class MpiJob {
   /// Empty, or why this process cannot take part (what to print, once, by rank 0).
   [[nodiscard]] const std::string& unusable() const { return unusable_; }
 
+  /// Started by a launcher that bound this process to fewer CPUs than `threads` (OpenMPI's mpirun binds
+  /// each rank to one core when there are at least as many cores as ranks): a note saying so and how to
+  /// undo it, else "". The threads would take turns on the CPUs they were given.
+  [[nodiscard]] std::string BindingNote(int threads) const;
   /// Every rank passes its bytes; rank 0 gets all of them in rank order, the others an empty vector.
   /// Collective: every rank must call it. Throws std::runtime_error if the total exceeds 2 GiB.
   [[nodiscard]] std::vector<std::string> GatherToFirst(const std::string& mine) const;

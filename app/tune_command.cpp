@@ -853,6 +853,7 @@ int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   Objective& objective = prepared->objective;
   Checkpoint& checkpoint = prepared->checkpoint;
   PrintProblem(text, err, run, objective, checkpoint, job.ranks());
+  if (const std::string note = job.BindingNote(run.options.threads); !note.empty()) err << note << "\n";
 
   const bool interactive = !quiet && ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
   std::atomic<bool> agreed_stop{false};

@@ -416,6 +416,7 @@ int RunValidate(const std::vector<std::string>& args, std::ostream& out, std::os
     RequireOutputFolder(*out_dir);
     if (!force) RequireEmptyOutputFolder(*out_dir);
   }
+  if (const std::string note = job.BindingNote(o.threads); !note.empty()) err << note << "\n";
   ValidationResult result;
   if (job.ranks() > 1) {
     result = ValidateOverRanks(job, file.problem, gains.params, o, gains_path.string());

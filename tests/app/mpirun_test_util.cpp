@@ -29,9 +29,11 @@ std::string MpirunMissing() {
   return "";
 }
 
-Launched Launch(int ranks, const std::vector<std::string>& quadtune_args, const std::filesystem::path& logs) {
-  std::vector<std::string> argv = {QUADTUNE_MPIEXEC, "-q", "--oversubscribe", "-np", std::to_string(ranks),
-                                   QUADTUNE_BINARY};
+Launched Launch(int ranks, const std::vector<std::string>& quadtune_args, const std::filesystem::path& logs,
+                const std::vector<std::string>& mpirun_options) {
+  std::vector<std::string> argv = {QUADTUNE_MPIEXEC, "-q", "--oversubscribe"};
+  argv.insert(argv.end(), mpirun_options.begin(), mpirun_options.end());
+  argv.insert(argv.end(), {"-np", std::to_string(ranks), QUADTUNE_BINARY});
   argv.insert(argv.end(), quadtune_args.begin(), quadtune_args.end());
   std::vector<char*> args;  // built before fork(): the child only calls what is safe there
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));

@@ -38,8 +38,11 @@ struct Launched {
   std::filesystem::path out, err;
 };
 
-/// Starts `mpirun -np ranks quadtune args…` (its own process group), stdout and stderr into files beside `logs`.
-Launched Launch(int ranks, const std::vector<std::string>& quadtune_args, const std::filesystem::path& logs);
+/// Starts `mpirun -np ranks quadtune args…` (its own process group), stdout and stderr into files beside
+/// `logs`. `mpirun_options` (default: no binding of a rank to a core, so that a rank's threads run side by
+/// side and quadtune has no note to print about it) go before -np.
+Launched Launch(int ranks, const std::vector<std::string>& quadtune_args, const std::filesystem::path& logs,
+                const std::vector<std::string>& mpirun_options = {"--bind-to", "none"});
 
 struct Finished {
   int code = -1;  ///< exit status, or -1 when it had to be killed or ended by a signal

@@ -38,6 +38,13 @@ std::string Normalised(std::string text, const std::filesystem::path& dir) {
   return text;
 }
 
+// Waits up to 30 s for `checkpoint` to hold `rows` evaluations (so that a signal lands mid-search).
+void WaitForEvaluations(const std::filesystem::path& checkpoint, int rows) {
+  for (int tries = 0; tries < 1500 && test::CountLines(ReadFile(checkpoint)) < 2 + rows; ++tries) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 // One process in-process, then mpirun -np K for each K: the same gains.yaml, checkpoint.csv,
 // before_after.csv, and summary.json but for the wall times (printed on stdout by --json, once).
 void ExpectOneProcessResult(const ScratchDir& dir, const std::vector<std::string>& tune_args, const std::vector<int>& ks) {
@@ -129,7 +136,7 @@ TEST(TuneMpi, ARankKilledIsReportedNotWaitedForAndTheRunResumesOverTwoRanks) {
   const pid_t victim = test::RankProcess(l, 1);
   ASSERT_GT(victim, 0) << "rank 1 of the job was not found; " << ReadFile(l.err);
   const std::vector<std::pair<pid_t, int>> ranks = test::Ranks(l.pid);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  WaitForEvaluations(dir / "t" / "checkpoint.csv", 10);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
   const test::Finished f = test::Wait(l, 60.0);
   EXPECT_NE(f.code, 0) << f.err;
@@ -152,7 +159,8 @@ TEST(TuneMpi, ARankKilledIsReportedNotWaitedForAndTheRunResumesOverTwoRanks) {
 TEST(TuneMpi, ASignalToOneRankStopsEveryRankAfterTheSameEvaluationAndResumes) {
   QUADTUNE_REQUIRE_MPIRUN();
   ScratchDir dir;
-  const std::vector<std::string> args = {"tune", "--budget", "60", "--threads", "1", "--quiet"};
+  const std::vector<std::string> args = {"tune", "--problem", "cascade_robust_lag", "--budget", "60",
+                                         "--threads", "1", "--quiet"};
   auto with_out = [&](const std::string& name, bool resume) {
     std::vector<std::string> a = args;
     a.insert(a.end(), {"--out", (dir / name).string()});
@@ -163,7 +171,7 @@ TEST(TuneMpi, ASignalToOneRankStopsEveryRankAfterTheSameEvaluationAndResumes) {
   ASSERT_GT(l.pid, 0);
   const pid_t rank1 = test::RankProcess(l, 1);
   ASSERT_GT(rank1, 0) << ReadFile(l.err);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  WaitForEvaluations(dir / "t" / "checkpoint.csv", 10);
   ASSERT_EQ(::kill(rank1, SIGTERM), 0);  // rank 1 alone: its request reaches rank 0 in the next exchange
   const test::Finished f = test::Wait(l, 60.0);
   EXPECT_EQ(f.code, 143) << f.err;  // SIGTERM's code, from rank 0, which was not signalled
@@ -175,6 +183,25 @@ TEST(TuneMpi, ASignalToOneRankStopsEveryRankAfterTheSameEvaluationAndResumes) {
   const auto plain = Cli(with_out("plain", false));
   ASSERT_EQ(plain.code, 0) << plain.err;
   EXPECT_EQ(ReadFile(dir / "t" / "gains.yaml"), ReadFile(dir / "plain" / "gains.yaml"));
+}
+
+TEST(TuneMpi, ARankBoundToFewerCpusThanItsThreadsIsToldSo) {
+  QUADTUNE_REQUIRE_MPIRUN();
+  ScratchDir dir;
+  // One rank bound to one core with two threads: the note, once; unbound (the default here), none.
+  const std::vector<std::string> args = {"tune", "--budget", "2", "--global", "none", "--threads", "2", "--quiet",
+                                         "--out", (dir / "t").string()};
+  const test::Finished bound =
+      test::Wait(test::Launch(1, args, dir / "bound", {"--bind-to", "core", "--cpu-set", "0"}), 120.0);
+  ASSERT_EQ(bound.code, 0) << bound.err;
+  EXPECT_NE(bound.err.find("note: the launcher bound this process to 1 CPU, fewer than its 2 threads"),
+            std::string::npos) << bound.err;
+  EXPECT_EQ(test::CountLines(bound.err), 1) << bound.err;
+  std::vector<std::string> again = args;
+  again.push_back("--force");
+  const test::Finished unbound = test::Mpirun(1, again, dir / "unbound");
+  ASSERT_EQ(unbound.code, 0) << unbound.err;
+  EXPECT_EQ(unbound.err, "");
 }
 
 }  // namespace
