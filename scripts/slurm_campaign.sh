@@ -11,7 +11,7 @@
 #          scripts/slurm_campaign.sh campaign.txt
 #
 # Task i runs line i (0-based) over the task's --ntasks ranks (srun; validate shares its cases out,
-# docs/validation.md §5; other commands need --ntasks=1). Resume: a line whose DIR/summary.json exists (for
+# docs/validation.md §5, tune the runs of each evaluation, §7; other commands need --ntasks=1). Resume: a line whose DIR/summary.json exists (for
 # tune: one not marked interrupted) is done and is skipped (outputs are renamed into place only when
 # complete); a tune with DIR/checkpoint.csv continues with --resume (bit-identical to an uninterrupted
 # run); anything else starts afresh with --force (a validate killed midway wrote no file).

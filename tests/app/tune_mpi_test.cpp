@@ -120,23 +120,38 @@ TEST(TuneMpi, ErrorsArePrintedOnceWithTheExitCodeOfOneProcess) {
   }
 }
 
+// cascade_robust_lag with a budget of 60, one thread a rank (≈ 4 s over two ranks), into dir/name.
+std::vector<std::string> LongTune(const ScratchDir& dir, const std::string& name, bool resume) {
+  std::vector<std::string> a = {"tune", "--problem", "cascade_robust_lag", "--budget", "60", "--threads", "1",
+                                "--quiet", "--out", (dir / name).string()};
+  if (resume) a.push_back("--resume");
+  return a;
+}
+
+// LongTune into dir/t over two ranks, with rank 1's pid once the run has checkpointed 10 evaluations.
+std::pair<test::Launched, pid_t> StartLongTune(const ScratchDir& dir) {
+  const test::Launched l = test::Launch(2, LongTune(dir, "t", false), dir / "job");
+  const pid_t rank1 = l.pid > 0 ? test::RankProcess(l, 1) : -1;
+  WaitForEvaluations(dir / "t" / "checkpoint.csv", 10);
+  return {l, rank1};
+}
+
+// dir/t resumed over two ranks: the gains and checkpoint of one uninterrupted process.
+void ExpectResumedOverTwoRanksIsOneUninterruptedRun(const ScratchDir& dir) {
+  const test::Finished resumed = test::Mpirun(2, LongTune(dir, "t", true), dir / "resumed");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  const auto plain = Cli(LongTune(dir, "plain", false));
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(ReadFile(dir / "t" / "gains.yaml"), ReadFile(dir / "plain" / "gains.yaml"));
+  EXPECT_EQ(ReadFile(dir / "t" / "checkpoint.csv"), ReadFile(dir / "plain" / "checkpoint.csv"));
+}
+
 TEST(TuneMpi, ARankKilledIsReportedNotWaitedForAndTheRunResumesOverTwoRanks) {
   QUADTUNE_REQUIRE_MPIRUN();
   ScratchDir dir;
-  const std::vector<std::string> args = {"tune", "--problem", "cascade_robust_lag", "--budget", "60",
-                                         "--threads", "1", "--quiet"};
-  auto with_out = [&](const std::string& name, bool resume) {
-    std::vector<std::string> a = args;
-    a.insert(a.end(), {"--out", (dir / name).string()});
-    if (resume) a.push_back("--resume");
-    return a;
-  };
-  const test::Launched l = test::Launch(2, with_out("t", false), dir / "killed");
-  ASSERT_GT(l.pid, 0);
-  const pid_t victim = test::RankProcess(l, 1);
+  const auto [l, victim] = StartLongTune(dir);
   ASSERT_GT(victim, 0) << "rank 1 of the job was not found; " << ReadFile(l.err);
   const std::vector<std::pair<pid_t, int>> ranks = test::Ranks(l.pid);
-  WaitForEvaluations(dir / "t" / "checkpoint.csv", 10);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
   const test::Finished f = test::Wait(l, 60.0);
   EXPECT_NE(f.code, 0) << f.err;
@@ -145,44 +160,23 @@ TEST(TuneMpi, ARankKilledIsReportedNotWaitedForAndTheRunResumesOverTwoRanks) {
     EXPECT_FALSE(std::filesystem::exists(dir / "t" / name)) << name;
   }
   test::ExpectRanksGone(ranks);
-  // The checkpoint rank 0 kept up to the kill: resumed over two ranks, the result of one uninterrupted run.
-  const std::string stored = ReadFile(dir / "t" / "checkpoint.csv");
-  EXPECT_GT(test::CountLines(stored), 3) << "no evaluation was checkpointed before the kill";
-  const test::Finished resumed = test::Mpirun(2, with_out("t", true), dir / "resumed");
-  ASSERT_EQ(resumed.code, 0) << resumed.err;
-  const auto plain = Cli(with_out("plain", false));
-  ASSERT_EQ(plain.code, 0) << plain.err;
-  EXPECT_EQ(ReadFile(dir / "t" / "gains.yaml"), ReadFile(dir / "plain" / "gains.yaml"));
-  EXPECT_EQ(ReadFile(dir / "t" / "checkpoint.csv"), ReadFile(dir / "plain" / "checkpoint.csv"));
+  // The checkpoint rank 0 kept up to the kill.
+  EXPECT_GE(test::CountLines(ReadFile(dir / "t" / "checkpoint.csv")), 2 + 10);
+  ExpectResumedOverTwoRanksIsOneUninterruptedRun(dir);
 }
 
 TEST(TuneMpi, ASignalToOneRankStopsEveryRankAfterTheSameEvaluationAndResumes) {
   QUADTUNE_REQUIRE_MPIRUN();
   ScratchDir dir;
-  const std::vector<std::string> args = {"tune", "--problem", "cascade_robust_lag", "--budget", "60",
-                                         "--threads", "1", "--quiet"};
-  auto with_out = [&](const std::string& name, bool resume) {
-    std::vector<std::string> a = args;
-    a.insert(a.end(), {"--out", (dir / name).string()});
-    if (resume) a.push_back("--resume");
-    return a;
-  };
-  const test::Launched l = test::Launch(2, with_out("t", false), dir / "stopped");
-  ASSERT_GT(l.pid, 0);
-  const pid_t rank1 = test::RankProcess(l, 1);
+  const auto [l, rank1] = StartLongTune(dir);
   ASSERT_GT(rank1, 0) << ReadFile(l.err);
-  WaitForEvaluations(dir / "t" / "checkpoint.csv", 10);
   ASSERT_EQ(::kill(rank1, SIGTERM), 0);  // rank 1 alone: its request reaches rank 0 in the next exchange
   const test::Finished f = test::Wait(l, 60.0);
   EXPECT_EQ(f.code, 143) << f.err;  // SIGTERM's code, from rank 0, which was not signalled
   EXPECT_NE(f.err.find("interrupted after"), std::string::npos) << f.err;
   const std::string summary = ReadFile(dir / "t" / "summary.json");
   EXPECT_NE(summary.find("\"interrupted\":true"), std::string::npos) << summary;
-  const test::Finished resumed = test::Mpirun(2, with_out("t", true), dir / "resumed");
-  ASSERT_EQ(resumed.code, 0) << resumed.err;
-  const auto plain = Cli(with_out("plain", false));
-  ASSERT_EQ(plain.code, 0) << plain.err;
-  EXPECT_EQ(ReadFile(dir / "t" / "gains.yaml"), ReadFile(dir / "plain" / "gains.yaml"));
+  ExpectResumedOverTwoRanksIsOneUninterruptedRun(dir);
 }
 
 TEST(TuneMpi, ARankBoundToFewerCpusThanItsThreadsIsToldSo) {
