@@ -50,11 +50,13 @@ namespace {
 // The one piece of process-wide state of the front end: a signal handler can reach nothing else.
 std::atomic<bool> g_stop_requested{false};
 std::atomic<int> g_stop_signal{0};  // SIGINT or SIGTERM: the exit code is 128 + it
+std::atomic<bool> g_signal_silent{false};  // ranks but 0 of an MPI job: rank 0 says it for all
 static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free);
 
 void OnInterrupt(int signal) {
   g_stop_signal.store(signal);
   g_stop_requested.store(true);
+  if (g_signal_silent.load()) return;
   static const char kMessage[] =
       "\nquadtune tune: stopping after this evaluation; the best result so far will be written "
       "(Ctrl-C or the signal again to quit at once)\n";
@@ -856,6 +858,7 @@ int RunTune(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   if (const std::string note = job.BindingNote(run.options.threads); !note.empty()) err << note << "\n";
 
   const bool interactive = !quiet && ::isatty(STDERR_FILENO) == 1 && err.rdbuf() == std::cerr.rdbuf();
+  g_signal_silent.store(job.rank() != 0);
   std::atomic<bool> agreed_stop{false};
   if (job.ranks() > 1) objective.set_sharing(job.rank(), job.ranks(), ShareOverRanks(job, agreed_stop, err));
   const SearchOutcome search =
