@@ -390,7 +390,7 @@ struct SearchOutcome {
 };
 
 // The search, every evaluation checkpointed, with the progress line and Ctrl-C. `stop` ends it: the
-// signal handler's flag, or over MPI the flag all ranks agreed on (TuneOverRanks).
+// signal handler's flag, or over MPI the flag all ranks agreed on (ShareOverRanks).
 SearchOutcome RunSearch(const Objective& objective, TunerOptions options, Checkpoint& checkpoint, bool show_progress,
                         std::ostream& err, const std::atomic<bool>& stop) {
   std::optional<InputError> record_error;
@@ -715,9 +715,10 @@ int Conclude(std::ostream& err, const TuneRun& run, const SearchOutcome& search,
   return kExitOk;
 }
 
-// ---- over MPI: every rank runs the same search, each flying its share of every evaluation ----
+// ---- the inputs, and over MPI: every rank runs the same search, each flying its share of every evaluation ----
 
-// What the search works on: read and checked, the checkpoint open.
+// What the search works on: read and checked, the checkpoint open (on every rank of an MPI job; rank 0
+// alone checks and fills the output folder).
 struct Prepared {
   TuneRun run;
   Objective objective;

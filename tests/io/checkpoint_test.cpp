@@ -45,6 +45,30 @@ TEST(Checkpoint, ResumeReadsBackEveryRecordedEvaluation) {
   EXPECT_FALSE(resumed.Find(Eigen::Vector2d(0.5, 3.0)).has_value());
 }
 
+// The ranks but 0 of an MPI tune: they read the file rank 0 writes, never touch it, and keep what they
+// record in memory, so that every rank answers the same points from the checkpoint.
+TEST(Checkpoint, OneThatDoesNotWriteReadsTheRowsLeavesTheFileAndKeepsRecordsInMemory) {
+  ScratchDir dir;
+  const std::filesystem::path path = Recorded(dir);
+  WriteFile(path, ReadFile(path) + "0.9,4,7");  // a row cut short by a kill: not read, and left in place
+  const std::string before = ReadFile(path);
+  Checkpoint mirror(path, Checkpoint::Mode::kResume, "f00d", kNames, false);
+  EXPECT_EQ(mirror.resumed(), 2);
+  mirror.Record(Eigen::Vector2d(0.1, 0.2), {3.0, {}});
+  EXPECT_EQ(mirror.Find(Eigen::Vector2d(0.1, 0.2))->cost, 3.0);
+  EXPECT_EQ(ReadFile(path), before);
+  // The writer reads the same rows (the same digest), then cuts the partial row off.
+  const Checkpoint writer(path, Checkpoint::Mode::kResume, "f00d", kNames);
+  EXPECT_EQ(writer.resumed_sha256(), mirror.resumed_sha256());
+  EXPECT_EQ(writer.resumed_sha256().size(), 64u);
+  EXPECT_NE(ReadFile(path), before);
+  // A fresh run's mirror creates nothing.
+  Checkpoint fresh(dir / "none.csv", Checkpoint::Mode::kCreate, "f00d", kNames, false);
+  fresh.Record(Eigen::Vector2d(0.5, 2.0), {1.0, {}});
+  EXPECT_TRUE(fresh.Find(Eigen::Vector2d(0.5, 2.0)).has_value());
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.csv"));
+}
+
 TEST(Checkpoint, ResumeRefusesCellsNoEvaluationWrites) {
   struct Case {
     std::string row;       // replaces the first evaluation "0.5,2,1.25,-inf,-0.5"
