@@ -1,5 +1,7 @@
 #include "app/mpi_job.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <climits>
 #include <cstdint>
@@ -35,6 +37,17 @@ int LauncherSize() {
 }
 
 }  // namespace
+
+std::string MpiJob::BindingNote(int threads) const {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (LauncherSize() == 0 || threads <= 1 || ::sched_getaffinity(0, sizeof allowed, &allowed) != 0) return "";
+  const int cpus = CPU_COUNT(&allowed);
+  if (cpus >= threads) return "";
+  return "note: the launcher bound this process to " + std::to_string(cpus) + (cpus == 1 ? " CPU" : " CPUs") +
+         ", fewer than its " + std::to_string(threads) + " threads, which take turns on it (OpenMPI's mpirun binds " +
+         "each rank to a core: add --bind-to none, or --map-by slot:PE=" + std::to_string(threads) + ")";
+}
 
 #if QUADTUNE_HAVE_MPI
 
@@ -100,6 +113,21 @@ std::vector<std::string> MpiJob::GatherToFirst(const std::string& mine) const {
   return Split(buffer, sizes, displacements);
 }
 
+std::vector<std::string> MpiJob::AllGather(const std::string& mine) const {
+  if (!initialised_) return {mine};
+  std::vector<int> displacements;
+  const std::vector<int> sizes = Sizes(mine, ranks_, displacements);
+  std::string buffer(static_cast<std::size_t>(displacements.back()) + static_cast<std::size_t>(sizes.back()), '\0');
+  MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), MPI_BYTE, buffer.data(), sizes.data(),
+                 displacements.data(), MPI_BYTE, MPI_COMM_WORLD);
+  return Split(buffer, sizes, displacements);
+}
+
+void MpiJob::Abort(int code) const {
+  if (initialised_) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
 #else  // built without MPI: always one process
 
 MpiJob::MpiJob() {
@@ -115,6 +143,8 @@ MpiJob::MpiJob() {
 MpiJob::~MpiJob() = default;
 
 std::vector<std::string> MpiJob::GatherToFirst(const std::string& mine) const { return {mine}; }
+std::vector<std::string> MpiJob::AllGather(const std::string& mine) const { return {mine}; }
+void MpiJob::Abort(int code) const { std::exit(code); }
 
 #endif
 
