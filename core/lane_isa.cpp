@@ -1,6 +1,7 @@
 #include "core/lane_isa.hpp"
 
 #include <atomic>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -28,9 +29,21 @@ LaneIsa Best() {
   return LaneIsa::kBaseline;
 }
 
+// The best kernel, or the one QUADTUNE_LANE_ISA names (baseline, avx2, avx512) when the CPU has it: for
+// timing one kernel against another in a whole command (an unknown or unsupported name is ignored).
+LaneIsa AtStartUp() {
+  const char* chosen = std::getenv("QUADTUNE_LANE_ISA");
+  if (chosen != nullptr) {
+    for (const LaneIsa isa : {LaneIsa::kBaseline, LaneIsa::kAvx2, LaneIsa::kAvx512}) {
+      if (LaneIsaName(isa) == chosen && Supported(isa)) return isa;
+    }
+  }
+  return Best();
+}
+
 // Relaxed: which kernel runs never changes a result, only its speed.
 std::atomic<LaneIsa>& Active() {
-  static std::atomic<LaneIsa> active{Best()};
+  static std::atomic<LaneIsa> active{AtStartUp()};
   return active;
 }
 

@@ -15,7 +15,8 @@ enum class LaneIsa { kBaseline, kAvx2, kAvx512 };
 [[nodiscard]] std::string_view LaneIsaName(LaneIsa isa);
 /// Every kernel this CPU (and its operating system) can run, baseline first.
 [[nodiscard]] std::vector<LaneIsa> SupportedLaneIsas();
-/// The kernel the lanes run now: the best supported one unless SetLaneIsa chose another.
+/// The kernel the lanes run now: the best supported one (or the one the environment variable
+/// QUADTUNE_LANE_ISA names, if supported) unless SetLaneIsa chose another.
 [[nodiscard]] LaneIsa ActiveLaneIsa();
 /// Makes every lane kernel run on `isa` from now on (for tests and benchmarks; the bits do not change).
 /// Throws std::invalid_argument when the CPU cannot run it.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -158,7 +159,9 @@ TEST(LaneIsa, TheBestKernelIsActiveAndEachCanBeChosen) {
   const std::vector<LaneIsa> isas = SupportedLaneIsas();
   ASSERT_FALSE(isas.empty());
   EXPECT_EQ(isas.front(), LaneIsa::kBaseline);
-  EXPECT_EQ(ActiveLaneIsa(), isas.back());
+  if (std::getenv("QUADTUNE_LANE_ISA") == nullptr) {
+    EXPECT_EQ(ActiveLaneIsa(), isas.back());
+  }
   for (const LaneIsa isa : isas) {
     SetLaneIsa(isa);
     EXPECT_EQ(ActiveLaneIsa(), isa) << LaneIsaName(isa);
