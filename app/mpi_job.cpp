@@ -36,6 +36,24 @@ int LauncherSize() {
   return 0;
 }
 
+// srun started this as one of several tasks of a step, but no MPI plugin joined them (Slurm's
+// MpiDefault=none and no --mpi=…): each would be a job of one doing all the work into the same files.
+// Then the task's index and the step's task count; otherwise false.
+bool UnjoinedSlurmTasks(int& rank, int& ranks) {
+  const char* tasks = std::getenv("SLURM_STEP_NUM_TASKS");
+  if (LauncherSize() != 0 || tasks == nullptr || std::atoi(tasks) <= 1) return false;
+  const char* id = std::getenv("SLURM_PROCID");
+  rank = id != nullptr ? std::max(std::atoi(id), 0) : 0;
+  ranks = std::atoi(tasks);
+  return true;
+}
+
+std::string UnjoinedSlurmMessage(int ranks) {
+  return "started by srun as one of " + std::to_string(ranks) +
+         " tasks that no MPI plugin joined (each would do all the work and write the same files): run "
+         "srun --mpi=pmix (scripts/slurm_campaign.sh does), or srun --ntasks=1";
+}
+
 }  // namespace
 
 std::string MpiJob::BindingNote(int threads) const {
@@ -52,6 +70,10 @@ std::string MpiJob::BindingNote(int threads) const {
 #if QUADTUNE_HAVE_MPI
 
 MpiJob::MpiJob() {
+  if (UnjoinedSlurmTasks(rank_, ranks_)) {
+    unusable_ = UnjoinedSlurmMessage(ranks_);
+    return;
+  }
   if (LauncherSize() == 0) return;
   int already = 0;
   MPI_Initialized(&already);
@@ -131,6 +153,10 @@ void MpiJob::Abort(int code) const {
 #else  // built without MPI: always one process
 
 MpiJob::MpiJob() {
+  if (UnjoinedSlurmTasks(rank_, ranks_)) {
+    unusable_ = UnjoinedSlurmMessage(ranks_);
+    return;
+  }
   if (LauncherSize() > 1 || LauncherRank() > 0) {
     rank_ = LauncherRank();
     ranks_ = std::max(LauncherSize(), rank_ + 1);

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # A campaign of many quadtune runs (problems, seeds, gain sets) as one Slurm job array, resumable by
-# submitting it again (docs/validation.md §6). Slurm was not available where this was written: the script
-# is untried under Slurm; outside Slurm, `SLURM_ARRAY_TASK_ID=3 scripts/slurm_campaign.sh campaign.txt`
-# runs line 3 the same way (that much was tried).
+# submitting it again (docs/validation.md §6). Tried under Slurm 22.05 (Debian 12's slurm-wlm, one node,
+# OpenMPI 4.1): an array of a validate and a tune over 2 tasks each gave the files of plain runs byte for
+# byte; a resubmission skipped both; a tune cancelled with `scancel --signal=TERM` wrote its best so far
+# (exit 143) and, submitted again, resumed to the uninterrupted gains and checkpoint. Outside Slurm,
+# `SLURM_ARRAY_TASK_ID=3 scripts/slurm_campaign.sh campaign.txt` runs line 3 the same way.
 #
 #   campaign.txt: one quadtune command line per line (without "quadtune"), each with its own --out DIR:
 #     validate --gains g/a.yaml --problem dclipid_paper --samples 100000 --seed 1 --out out/a-1
@@ -10,7 +12,8 @@
 #   sbatch --array=0-$(( $(wc -l < campaign.txt) - 1 ))%16 --ntasks=8 --time=02:00:00 \
 #          scripts/slurm_campaign.sh campaign.txt
 #
-# Task i runs line i (0-based) over the task's --ntasks ranks (srun; validate shares its cases out,
+# Task i runs line i (0-based) over the task's --ntasks ranks (srun --mpi=pmix, or the plugin named by
+# QUADTUNE_SRUN_MPI: without one, srun's tasks are not one MPI job and quadtune refuses them; validate shares its cases out,
 # docs/validation.md §5, tune the runs of each evaluation, §7; other commands need --ntasks=1). Resume: a line whose DIR/summary.json exists (for
 # tune: one not marked interrupted) is done and is skipped (outputs are renamed into place only when
 # complete); a tune with DIR/checkpoint.csv continues with --resume (bit-identical to an uninterrupted
@@ -44,6 +47,6 @@ else
   args+=(--force)
 fi
 launch=()
-if [ -n "${SLURM_JOB_ID:-}" ]; then launch=(srun); fi
+if [ -n "${SLURM_JOB_ID:-}" ]; then launch=(srun "--mpi=${QUADTUNE_SRUN_MPI:-pmix}"); fi
 echo "slurm_campaign: task $task: ${launch[*]} $quadtune ${args[*]}" >&2
 exec "${launch[@]}" "$quadtune" "${args[@]}"

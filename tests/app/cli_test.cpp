@@ -281,6 +281,30 @@ TEST(Cli, MissingGnuplotIsOneClearLine) {
   EXPECT_TRUE(dir.Entries().empty());  // neither the plot nor the CSV
 }
 
+// srun --ntasks=2 without an MPI plugin starts two lone processes: both would do all the work into the
+// same files. Each refuses; task 0 says why, the other says nothing.
+TEST(Cli, SrunTasksThatNoMpiPluginJoinedAreRefused) {
+  ::setenv("SLURM_STEP_NUM_TASKS", "2", 1);
+  ::setenv("SLURM_PROCID", "0", 1);
+  const auto first = Cli({"validate", "--help"});
+  ::setenv("SLURM_PROCID", "1", 1);
+  const auto second = Cli({"simulate", "--duration", "1"});
+  ::unsetenv("SLURM_STEP_NUM_TASKS");
+  ::unsetenv("SLURM_PROCID");
+  EXPECT_EQ(first.code, kExitUsage);
+  EXPECT_NE(first.err.find("started by srun as one of 2 tasks that no MPI plugin joined"), std::string::npos)
+      << first.err;
+  EXPECT_NE(first.err.find("srun --mpi=pmix"), std::string::npos) << first.err;
+  EXPECT_EQ(CountLines(first.err), 1);
+  EXPECT_EQ(second.code, kExitUsage);
+  EXPECT_EQ(second.err, "");
+  // One task alone is an ordinary run.
+  ::setenv("SLURM_STEP_NUM_TASKS", "1", 1);
+  const auto alone = Cli({"simulate", "--duration", "0.01", "--json"});
+  ::unsetenv("SLURM_STEP_NUM_TASKS");
+  EXPECT_EQ(alone.code, kExitOk) << alone.err;
+}
+
 TEST(Cli, BadCommandCsvIsLocated) {
   ScratchDir dir;
   const auto csv = WriteFile(dir / "cmd.csv", "t_s,cmd1_rad_s,cmd2_rad_s,cmd3_rad_s,cmd4_rad_s\n0,1,2,3,4\n0.001,1,2,x,4\n");
